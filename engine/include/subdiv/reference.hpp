@@ -1,0 +1,43 @@
+// The CPU reference: double precision, plain loops that follow the mathematics literally.
+// It is the oracle every GPU result is checked against, and the `--backend cpu` path.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "subdiv/geometry.hpp"
+#include "subdiv/scheme.hpp"
+
+namespace subdiv::reference {
+
+// Points in one level of an open curve of n points under a mask of support K: 2n - K + 2
+// (0 when that is not positive). A closed curve gives 2n.
+long long open_level_size(long long n, int support);
+
+// One mask level of one curve: b_m = sum_n s_{m-2n} a_n. Closed: m = 0..2N-1 with a periodic
+// (true modulo). Open: m = K-2 .. 2N-1. `coords` holds n*dim values; returns the new coords.
+std::vector<double> mask_level(std::span<const double> mask, std::span<const double> coords,
+                               int dim, bool closed);
+
+// One level in the Lane-Riesenfeld form S_k = A^k o D: double every point, then k passes that
+// replace each point by the average of it and its successor. Closed: output i equals b_{i+k}
+// of mask_level (shifted by k). Open: each pass drops the last point; equals mask_level.
+std::vector<double> lane_riesenfeld_level(int degree, std::span<const double> coords, int dim,
+                                          bool closed);
+
+// The degree-k B-spline eta^k(t) in closed form (Irwin-Hall): supported on [0, k+1].
+double eta(int degree, double t);
+
+// One IFS level: every piece T becomes the m pieces M_j T, child j of piece t at t*m + j.
+std::vector<double> ifs_level(const IfsScheme& scheme, std::span<const double> coords, int dim);
+
+// `levels` mask levels of every curve of the batch (levels = 0 returns the input).
+// With all_levels, returns levels+1 batches (the input first), else only the last.
+std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch& input, int levels,
+                                      bool all_levels = false);
+
+// `levels` IFS levels of every root piece; the same convention for all_levels.
+std::vector<PieceBatch> refine_pieces(const IfsScheme& scheme, const PieceBatch& input, int levels,
+                                      bool all_levels = false);
+
+}  // namespace subdiv::reference

@@ -1,0 +1,91 @@
+// Refining a batch: the one-call functions and the Refiner that keeps its device and pipelines.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "subdiv/device.hpp"
+#include "subdiv/geometry.hpp"
+#include "subdiv/scheme.hpp"
+
+namespace subdiv {
+
+enum class Backend { Vulkan, Cpu };
+enum class Precision { F32, F64 };
+
+// How a Refiner finds and drives its device.
+struct RefinerOptions {
+  Backend backend = Backend::Vulkan;
+  std::string device;       // "INDEX" or a name substring; empty: SUBDIV_DEVICE, else the default order
+  bool need_float64 = false;  // reject devices without shaderFloat64
+  bool validation = false;  // enable VK_LAYER_KHRONOS_validation (throws if it is missing)
+  bool sync_validation = false;  // also enable synchronization validation
+  // Where the pipeline cache lives; empty: $XDG_CACHE_HOME/subdiv (or ~/.cache/subdiv); "-": none.
+  std::string pipeline_cache_dir;
+};
+
+// One job's settings.
+struct RefineOptions {
+  int levels = 1;                        // 0..64; 0 returns the input
+  Precision precision = Precision::F32;  // F64 needs shaderFloat64 on Vulkan
+  bool all_levels = false;               // return every level, the input first
+  bool allow_non_affine = false;         // accept masks / maps that are not affine
+  std::optional<std::uint64_t> memory_limit;  // bytes the job may hold (device and host)
+};
+
+// Results: one batch per level returned (only the last unless all_levels).
+struct CurveResult {
+  std::vector<CurveBatch> levels;
+  const CurveBatch& last() const { return levels.back(); }
+};
+struct PieceResult {
+  std::vector<PieceBatch> levels;
+  const PieceBatch& last() const { return levels.back(); }
+};
+
+// Validation messages (warnings and errors) seen by a Refiner with validation on.
+struct ValidationReport {
+  int warnings = 0;
+  int errors = 0;
+  std::vector<std::string> messages;  // the first few, for test output
+};
+
+// Keeps a Vulkan device, its pipelines and its pipeline cache across jobs.
+class Refiner {
+ public:
+  explicit Refiner(const RefinerOptions& options = {});
+  ~Refiner();
+  Refiner(Refiner&&) noexcept;
+  Refiner& operator=(Refiner&&) noexcept;
+  Refiner(const Refiner&) = delete;
+  Refiner& operator=(const Refiner&) = delete;
+
+  CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves,
+                     const RefineOptions& options = {});
+  PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
+                     const RefineOptions& options = {});
+
+  Backend backend() const;
+  // The device jobs run on (Vulkan backend only).
+  const DeviceInfo* device() const;
+  ValidationReport validation_report() const;
+
+  class Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// One-off use: creates a Refiner, runs one job, releases everything.
+CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves,
+                   const RefineOptions& options = {}, const RefinerOptions& refiner = {});
+PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
+                   const RefineOptions& options = {}, const RefinerOptions& refiner = {});
+
+// The library's version, e.g. "0.1.0".
+const char* version();
+
+}  // namespace subdiv

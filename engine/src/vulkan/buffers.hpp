@@ -1,0 +1,55 @@
+// A job's buffers, sub-allocated from as few memory allocations as the device allows (one per
+// maxMemoryAllocationSize), and mapped persistently when the memory is host-visible.
+#pragma once
+
+#include <volk.h>
+
+#include <cstddef>
+#include <vector>
+
+#include "vulkan/context.hpp"
+#include "vulkan/handles.hpp"
+
+namespace subdiv::vk {
+
+enum class MemoryKind {
+  Device,    // where kernels read and write; host-visible on UMA devices such as lavapipe
+  Staging,   // host-visible and coherent, for uploads and readbacks through vkCmdCopyBuffer
+};
+
+class BufferSet {
+ public:
+  BufferSet(const Context& context, VkDeviceSize max_allocation)
+      : context_(&context), max_allocation_(max_allocation) {}
+
+  // Creates a buffer (not yet backed by memory); returns its index. bytes may be 0.
+  std::size_t add(VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryKind kind);
+  // Allocates memory for every buffer added so far and binds it; maps host-visible memory.
+  void allocate();
+
+  VkBuffer buffer(std::size_t i) const { return entries_[i].buffer.get(); }
+  VkDeviceSize size(std::size_t i) const { return entries_[i].bytes; }
+  // The mapped address of a host-visible buffer; nullptr otherwise.
+  void* mapped(std::size_t i) const { return entries_[i].mapped; }
+
+ private:
+  struct Entry {
+    Buffer buffer;
+    VkDeviceSize bytes = 0;
+    MemoryKind kind = MemoryKind::Device;
+    VkMemoryRequirements requirements{};
+    void* mapped = nullptr;
+  };
+  struct Block {
+    Memory memory;
+    void* mapped = nullptr;
+  };
+  std::uint32_t memory_type(std::uint32_t type_bits, MemoryKind kind, bool* host_visible) const;
+
+  const Context* context_;
+  VkDeviceSize max_allocation_;
+  std::vector<Block> blocks_;    // declared first: buffers are destroyed before their memory
+  std::vector<Entry> entries_;
+};
+
+}  // namespace subdiv::vk

@@ -1,0 +1,263 @@
+#include "vulkan/context.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+
+#include "vulkan/check.hpp"
+
+namespace subdiv::vk {
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+std::string version_string(std::uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+std::string type_name(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "cpu";
+    default:
+      return "other";
+  }
+}
+
+// The first queue family with compute; -1 if none.
+int compute_family(VkPhysicalDevice device, std::uint32_t* timestamp_bits) {
+  std::uint32_t count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+  for (std::uint32_t i = 0; i < count; ++i) {
+    if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
+      if (timestamp_bits) *timestamp_bits = families[i].timestampValidBits;
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+bool has_layer(const char* name) {
+  std::uint32_t count = 0;
+  SUBDIV_VK_CHECK(vkEnumerateInstanceLayerProperties(&count, nullptr));
+  std::vector<VkLayerProperties> layers(count);
+  SUBDIV_VK_CHECK(vkEnumerateInstanceLayerProperties(&count, layers.data()));
+  return std::any_of(layers.begin(), layers.end(),
+                     [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                          VkDebugUtilsMessageTypeFlagsEXT type,
+                                          const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                          void* user) {
+  static_cast<ValidationCounter*>(user)->record(severity, type, data->pMessage);
+  return VK_FALSE;
+}
+
+VkApplicationInfo application_info() {
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "subdiv";
+  app.pEngineName = "subdiv";
+  app.apiVersion = VK_API_VERSION_1_2;
+  return app;
+}
+
+}  // namespace
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+  std::uint32_t count = 0;
+  SUBDIV_VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+  std::vector<VkPhysicalDevice> devices(count);
+  SUBDIV_VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+  if (devices.empty())
+    throw DeviceError(
+        "no Vulkan device found (install a driver, e.g. mesa-vulkan-drivers for lavapipe, or use "
+        "--backend cpu)");
+  return devices;
+}
+
+void load_loader() {
+  static const VkResult result = volkInitialize();
+  if (result != VK_SUCCESS)
+    throw DeviceError(
+        "no Vulkan loader found (libvulkan.so.1): install libvulkan1 and a driver such as "
+        "mesa-vulkan-drivers, or use --backend cpu");
+}
+
+Instance make_plain_instance() {
+  load_loader();
+  VkApplicationInfo app = application_info();
+  VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  info.pApplicationInfo = &app;
+  VkInstance handle = VK_NULL_HANDLE;
+  SUBDIV_VK_CHECK(vkCreateInstance(&info, nullptr, &handle));
+  Instance instance(handle);
+  volkLoadInstance(handle);
+  return instance;
+}
+
+DeviceInfo describe(VkPhysicalDevice device, int index) {
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceMaintenance3Properties maintenance3{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+  driver.pNext = &subgroup;
+  subgroup.pNext = &maintenance3;
+  VkPhysicalDeviceProperties2 properties{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  properties.pNext = &driver;
+  vkGetPhysicalDeviceProperties2(device, &properties);
+  VkPhysicalDeviceFeatures features{};
+  vkGetPhysicalDeviceFeatures(device, &features);
+  VkPhysicalDeviceMemoryProperties memory{};
+  vkGetPhysicalDeviceMemoryProperties(device, &memory);
+
+  const VkPhysicalDeviceLimits& limits = properties.properties.limits;
+  DeviceInfo info;
+  info.index = index;
+  info.name = properties.properties.deviceName;
+  info.type = type_name(properties.properties.deviceType);
+  info.driver = std::string(driver.driverName) + " (" + driver.driverInfo + ")";
+  info.api_version = version_string(properties.properties.apiVersion);
+  info.float64 = features.shaderFloat64 == VK_TRUE;
+  info.subgroup_size = subgroup.subgroupSize;
+  info.max_storage_buffer_range = limits.maxStorageBufferRange;
+  info.max_workgroup_count_x = limits.maxComputeWorkGroupCount[0];
+  info.max_workgroup_size_x =
+      std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations);
+  info.max_allocation_size = maintenance3.maxMemoryAllocationSize;
+  info.min_storage_offset_alignment = limits.minStorageBufferOffsetAlignment;
+  for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h)
+    if (memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      info.device_memory = std::max<std::uint64_t>(info.device_memory, memory.memoryHeaps[h].size);
+  for (std::uint32_t t = 0; t < memory.memoryTypeCount; ++t) {
+    const VkMemoryPropertyFlags f = memory.memoryTypes[t].propertyFlags;
+    const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT |
+                                       VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                       VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    // Host-visible device memory only counts when it is the whole heap (UMA, lavapipe), not a
+    // 256 MiB BAR window of a discrete GPU.
+    const VkDeviceSize heap = memory.memoryHeaps[memory.memoryTypes[t].heapIndex].size;
+    if ((f & want) == want && heap == info.device_memory) info.host_visible = true;
+  }
+  std::uint32_t timestamp_bits = 0;
+  info.compute = compute_family(device, &timestamp_bits) >= 0;
+  info.timestamp_period_ns = timestamp_bits ? limits.timestampPeriod : 0.0;
+  return info;
+}
+
+void ValidationCounter::record(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                               VkDebugUtilsMessageTypeFlagsEXT type, const char* message) {
+  // The loader sends INFO / VERBOSE general messages even on a clean run: only validation
+  // (and performance) warnings and errors count.
+  if (!(type & (VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT)))
+    return;
+  const bool error = severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  const bool warning = severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+  if (!error && !warning) return;
+  std::lock_guard lock(mutex_);
+  (error ? report_.errors : report_.warnings)++;
+  if (report_.messages.size() < 32) report_.messages.emplace_back(message ? message : "");
+}
+
+ValidationReport ValidationCounter::report() const {
+  std::lock_guard lock(mutex_);
+  return report_;
+}
+
+Context::Context(const RefinerOptions& options) : counter_(std::make_unique<ValidationCounter>()) {
+  load_loader();
+  const char* staging = std::getenv("SUBDIV_FORCE_STAGING");
+  force_staging_ = staging && std::string(staging) == "1";
+  std::vector<const char*> layers;
+  std::vector<const char*> extensions;
+  if (options.validation) {
+    if (!has_layer(kValidationLayer))
+      throw DeviceError(std::string("validation layer ") + kValidationLayer +
+                        " is not installed (Debian: apt-get install vulkan-validationlayers)");
+    layers.push_back(kValidationLayer);
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  }
+  VkDebugUtilsMessengerCreateInfoEXT messenger{
+      VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                              VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                          VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                          VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  messenger.pfnUserCallback = on_message;
+  messenger.pUserData = counter_.get();
+
+  VkValidationFeatureEnableEXT sync = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = &sync;
+
+  VkApplicationInfo app = application_info();
+  VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  info.pApplicationInfo = &app;
+  info.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
+  info.ppEnabledLayerNames = layers.data();
+  info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
+  info.ppEnabledExtensionNames = extensions.data();
+  if (options.validation) {
+    // Chained so that instance creation and destruction are validated as well.
+    info.pNext = &messenger;
+    if (options.sync_validation) messenger.pNext = &features;
+  }
+  VkInstance instance = VK_NULL_HANDLE;
+  SUBDIV_VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
+  instance_ = Instance(instance);
+  volkLoadInstance(instance);
+  if (options.validation) {
+    messenger.pNext = nullptr;
+    VkDebugUtilsMessengerEXT handle = VK_NULL_HANDLE;
+    SUBDIV_VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance, &messenger, nullptr, &handle));
+    messenger_ = DebugMessenger(instance, handle);
+  }
+
+  DeviceSelector selector;
+  selector.prefer(options.device).require_float64(options.need_float64);
+  const std::vector<VkPhysicalDevice> devices = physical_devices(instance);
+  std::vector<DeviceInfo> infos;
+  for (std::size_t i = 0; i < devices.size(); ++i)
+    infos.push_back(describe(devices[i], static_cast<int>(i)));
+  const DeviceSelection selection = selector.choose(infos);
+  if (!selection.chosen) throw DeviceError(selection.explain());
+  info_ = *selection.chosen;
+  physical_ = devices.at(static_cast<std::size_t>(info_.index));
+
+  const int family = compute_family(physical_, &timestamp_bits_);
+  queue_family_ = static_cast<std::uint32_t>(family);
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  queue.queueFamilyIndex = queue_family_;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
+  VkPhysicalDeviceFeatures enabled{};
+  enabled.shaderFloat64 = info_.float64 ? VK_TRUE : VK_FALSE;
+  VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  device_info.queueCreateInfoCount = 1;
+  device_info.pQueueCreateInfos = &queue;
+  device_info.pEnabledFeatures = &enabled;
+  VkDevice device = VK_NULL_HANDLE;
+  SUBDIV_VK_CHECK(vkCreateDevice(physical_, &device_info, nullptr, &device));
+  device_ = Device(device);
+  // Device functions go through the loader's dispatch (volkLoadInstance), not volkLoadDevice:
+  // volk's device pointers are global and two Refiners may use two devices.
+  vkGetDeviceQueue(device, queue_family_, 0, &queue_);
+}
+
+ValidationReport Context::validation_report() const { return counter_->report(); }
+
+}  // namespace subdiv::vk

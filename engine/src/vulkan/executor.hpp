@@ -1,0 +1,57 @@
+// Records a whole job into one command buffer (uploads, every level's dispatches with a
+// barrier after each level, downloads), submits it once and waits for it.
+#pragma once
+
+#include <volk.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "vulkan/buffers.hpp"
+#include "vulkan/context.hpp"
+#include "vulkan/kernel.hpp"
+
+namespace subdiv::vk {
+
+// One storage-buffer binding: a byte range of a buffer of the BufferSet.
+struct Binding {
+  std::size_t buffer = 0;
+  VkDeviceSize offset = 0;
+  VkDeviceSize range = 0;
+};
+
+// Elements [first, first + count) of `element_bytes` each, bound from the aligned offset at or
+// before the first one. *base receives the element index at which the binding starts, which
+// the kernel subtracts from the indices it computes.
+Binding bind_elements(const BufferSet& buffers, std::size_t buffer, std::uint64_t first,
+                      std::uint64_t count, std::uint64_t element_bytes, std::uint64_t alignment,
+                      std::uint32_t* base);
+
+struct Dispatch {
+  std::vector<Binding> bindings;  // one per binding of the kernel, in order
+  std::vector<std::byte> push;    // the kernel's parameter struct
+  std::uint32_t groups = 0;       // workgroups along x
+};
+
+struct Copy {
+  std::size_t source = 0;
+  std::size_t target = 0;
+  VkDeviceSize bytes = 0;
+};
+
+struct Recording {
+  std::vector<Copy> uploads;                  // staging -> device, before the first level
+  std::vector<std::vector<Dispatch>> levels;  // a barrier follows every level
+  std::vector<Copy> downloads;                // device -> staging, after the last level
+};
+
+struct ExecutionTiming {
+  double wall_ms = 0;  // submit to fence
+  double gpu_ms = 0;   // timestamps around all levels (0 when the queue has none)
+};
+
+ExecutionTiming execute(const Context& context, const Kernel& kernel, const BufferSet& buffers,
+                        const Recording& recording);
+
+}  // namespace subdiv::vk

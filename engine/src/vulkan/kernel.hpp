@@ -1,0 +1,65 @@
+// A compute kernel: the embedded SPIR-V, its descriptor set layout (N storage buffers), its
+// push-constant range and the pipeline, with the workgroup size as specialization constant 0.
+#pragma once
+
+#include <volk.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "vulkan/handles.hpp"
+
+namespace subdiv::vk {
+
+// The SPIR-V compiled into the library at build time (cmake/EmbedShaders.cmake).
+std::span<const std::uint32_t> embedded_shader(const std::string& name);
+
+class Kernel {
+ public:
+  // `name` is the embedded shader, e.g. "mask_level_f32".
+  static Kernel create(VkDevice device, VkPipelineCache cache, const std::string& name,
+                       std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size);
+
+  VkPipeline pipeline() const { return pipeline_.get(); }
+  VkPipelineLayout layout() const { return layout_.get(); }
+  VkDescriptorSetLayout set_layout() const { return set_layout_.get(); }
+  std::uint32_t bindings() const { return bindings_; }
+  std::uint32_t push_bytes() const { return push_bytes_; }
+  std::uint32_t local_size() const { return local_size_; }
+
+ private:
+  DescriptorSetLayout set_layout_;
+  PipelineLayout layout_;
+  Pipeline pipeline_;
+  std::uint32_t bindings_ = 0;
+  std::uint32_t push_bytes_ = 0;
+  std::uint32_t local_size_ = 0;
+};
+
+// The pipeline cache kept across runs in a file per device. A file written for another device
+// or driver (checked through the cache header) is ignored rather than handed to the driver.
+class PipelineCacheFile {
+ public:
+  // dir empty: no file. The file name carries the device's vendor, device ID and cache UUID.
+  PipelineCacheFile(VkPhysicalDevice physical, VkDevice device, const std::filesystem::path& dir);
+  ~PipelineCacheFile();  // writes the cache back (temp file + rename); errors are ignored
+  PipelineCacheFile(const PipelineCacheFile&) = delete;
+  PipelineCacheFile& operator=(const PipelineCacheFile&) = delete;
+
+  VkPipelineCache get() const { return cache_.get(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  VkDevice device_;
+  std::filesystem::path path_;
+  PipelineCache cache_;
+};
+
+// The folder for the pipeline cache: $XDG_CACHE_HOME/subdiv or ~/.cache/subdiv; empty if
+// neither variable is set.
+std::filesystem::path default_cache_dir();
+
+}  // namespace subdiv::vk

@@ -1,0 +1,7 @@
+// The scalar type of a kernel variant: the build compiles every kernel twice, once as float
+// and once with SUBDIV_F64 defined as double (needs shaderFloat64 on the device).
+#ifdef SUBDIV_F64
+#define SCALAR double
+#else
+#define SCALAR float
+#endif

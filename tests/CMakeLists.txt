@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One executable per test_*.cpp file; test_support.cpp is shared by all.
+file(GLOB test_sources CONFIGURE_DEPENDS test_*.cpp)
+add_library(subdiv_test_support STATIC support/test_support.cpp)
+target_include_directories(subdiv_test_support PUBLIC support)
+target_link_libraries(subdiv_test_support PUBLIC engine GTest::gtest PRIVATE subdiv_warnings)
+target_compile_definitions(subdiv_test_support PUBLIC
+  SUBDIV_CLI="$<TARGET_FILE:subdiv>" SUBDIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SUBDIV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+foreach(src IN LISTS test_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE subdiv_test_support GTest::gtest_main subdiv_warnings)
+  if(name MATCHES "cli|spec|host")  # tests of the command-line program and its formats
+    target_link_libraries(${name} PRIVATE subdiv_host)
+    add_dependencies(${name} subdiv)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endforeach()

@@ -1,0 +1,60 @@
+// Shared helpers for the test suite: seeds, random data, the validated GPU refiner, the CLI.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "subdiv/geometry.hpp"
+#include "subdiv/refine.hpp"
+
+namespace subdiv::test {
+
+// A fresh seed per call (or SUBDIV_TEST_SEED if set); log it with SCOPED_TRACE(seed_note(s)).
+std::uint64_t fresh_seed();
+std::string seed_note(std::uint64_t seed);
+
+// Random curves: sizes in [min_points, max_points], coordinates uniform in centre +- scale.
+CurveBatch random_curves(std::mt19937_64& rng, int dim, int count, int min_points, int max_points,
+                         double closed_fraction, double centre = 0.0, double scale = 1.0);
+// Random root pieces of tuple size r.
+PieceBatch random_pieces(std::mt19937_64& rng, int dim, int tuple_size, int count,
+                         double centre = 0.0, double scale = 1.0);
+
+// The largest |a - b| over two equally long coordinate arrays (fails the test if sizes differ).
+double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b);
+double max_abs(const std::vector<double>& a);
+
+// A fixture for GPU tests: one Refiner per process with the Khronos validation layer on
+// (synchronization validation too when SUBDIV_SYNC_VALIDATION=1). Fails, never skips, when no
+// Vulkan device exists. After each test, fails if any validation warning or error was reported.
+class GpuTest : public ::testing::Test {
+ protected:
+  static Refiner& gpu();
+  void SetUp() override;
+  void TearDown() override;
+
+ private:
+  ValidationReport before_;
+};
+
+// Runs the subdiv CLI with the given arguments (no shell), capturing both streams.
+struct CliResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+CliResult run_cli(const std::vector<std::string>& args, const std::filesystem::path& cwd = {},
+                  const std::vector<std::string>& env = {});
+
+// A new empty folder under the build tree's Testing/tmp, unique per call.
+std::filesystem::path temp_dir();
+// Writes text to a file (creating folders), returns its path.
+std::filesystem::path write_file(const std::filesystem::path& path, const std::string& text);
+std::string read_file(const std::filesystem::path& path);
+
+}  // namespace subdiv::test
