@@ -15,7 +15,7 @@ struct MaskScheme {
   static MaskScheme bspline(int degree);
   // The 4-point interpolating mask (-1, 0, 9, 16, 9, 0, -1) / 16.
   static MaskScheme four_point();
-  // A user mask given as integers (or decimals) over a common denominator (> 0).
+  // A user mask given as integers (or decimals) over a common denominator (finite, nonzero).
   static MaskScheme from_coefficients(std::vector<double> numerators, double denominator = 1.0,
                                       std::string name = "mask");
 

@@ -1,0 +1,32 @@
+// The flat batch layouts: one coordinate array plus offsets, so a batch uploads in one copy.
+#include "subdiv/geometry.hpp"
+
+#include <string>
+
+#include "subdiv/error.hpp"
+
+namespace subdiv {
+
+void CurveBatch::add_curve(std::span<const double> curve_coords, bool is_closed) {
+  if (dim < 1) throw InputError("curve batch dimension " + std::to_string(dim) + " must be >= 1");
+  const std::size_t d = static_cast<std::size_t>(dim);
+  if (curve_coords.size() % d != 0)
+    throw InputError("curves[" + std::to_string(curve_count()) +
+                     "]: " + std::to_string(curve_coords.size()) +
+                     " coordinates, not a multiple of dim " + std::to_string(dim));
+  coords.insert(coords.end(), curve_coords.begin(), curve_coords.end());
+  offsets.push_back(offsets.back() + curve_coords.size() / d);
+  closed.push_back(is_closed ? 1 : 0);
+}
+
+std::span<const double> CurveBatch::curve(std::size_t c) const {
+  const std::size_t d = static_cast<std::size_t>(dim);
+  return std::span<const double>(coords).subspan(offsets[c] * d, curve_size(c) * d);
+}
+
+std::span<const double> PieceBatch::piece(std::size_t t) const {
+  const std::size_t size = static_cast<std::size_t>(tuple_size) * static_cast<std::size_t>(dim);
+  return std::span<const double>(coords).subspan(t * size, size);
+}
+
+}  // namespace subdiv

@@ -1,0 +1,146 @@
+// The Vulkan IFS kernel against the CPU reference: built-in and random schemes, batches,
+// dimensions 1-4, every split, both precisions.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "subdiv/error.hpp"
+#include "subdiv/reference.hpp"
+#include "subdiv/tolerance.hpp"
+#include "test_support.hpp"
+
+namespace subdiv::test {
+namespace {
+
+struct IfsCase {
+  IfsScheme scheme;
+  int levels;
+};
+
+// A random affine scheme: m maps of r x r with rows of random weights normalised to sum 1.
+IfsScheme random_scheme(std::mt19937_64& rng, int r, int m) {
+  std::uniform_real_distribution<double> weight(0.0, 1.0);
+  std::vector<std::vector<double>> maps(static_cast<std::size_t>(m));
+  for (auto& matrix : maps) {
+    for (int i = 0; i < r; ++i) {
+      std::vector<double> row(static_cast<std::size_t>(r));
+      double sum = 0;
+      for (double& w : row) sum += (w = weight(rng));
+      for (double w : row) matrix.push_back(w / sum);
+    }
+  }
+  return IfsScheme::from_matrices(r, maps, 1.0, "random");
+}
+
+std::vector<IfsCase> ifs_cases(std::mt19937_64& rng) {
+  return {
+      {IfsScheme::sierpinski(), 6},
+      {IfsScheme::four_thirds(true), 5},
+      {IfsScheme::four_thirds(false), 5},
+      {IfsScheme::bezier(3), 7},
+      {IfsScheme::bezier(2, 0.3), 6},
+      {IfsScheme::bezier(15), 4},
+      {random_scheme(rng, 16, 2), 3},
+      {random_scheme(rng, 2, 5), 4},
+      {IfsScheme::sierpinski(), 0},
+  };
+}
+
+class GpuIfs : public GpuTest, public ::testing::WithParamInterface<Precision> {};
+
+TEST_P(GpuIfs, RandomPiecesMatchReference) {
+  const Precision precision = GetParam();
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  int dim = 1;
+  for (const IfsCase& c : ifs_cases(rng)) {
+    for (double centre : {0.0, -2.0e3}) {
+      dim = dim % 4 + 1;
+      SCOPED_TRACE(c.scheme.name + ", dim " + std::to_string(dim) + ", centre " +
+                   std::to_string(centre));
+      const PieceBatch input = random_pieces(rng, dim, c.scheme.tuple_size, 3 + dim, centre, 1.0);
+      RefineOptions options;
+      options.levels = c.levels;
+      options.precision = precision;
+      options.all_levels = true;
+      const PieceResult result = gpu().refine(c.scheme, input, options);
+      const auto cpu = reference::refine_pieces(c.scheme, input, c.levels, true);
+      ASSERT_EQ(result.levels.size(), cpu.size());
+      for (std::size_t l = 0; l < cpu.size(); ++l) {
+        ASSERT_EQ(result.levels[l].piece_count(), cpu[l].piece_count()) << "level " << l;
+        const double tol = tolerance(precision, static_cast<int>(l), c.scheme.growth(),
+                                     max_abs(input.coords));
+        EXPECT_LE(max_abs_diff(result.levels[l].coords, cpu[l].coords), tol) << "level " << l;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Precisions, GpuIfs, ::testing::Values(Precision::F32, Precision::F64),
+                         [](const auto& info) {
+                           return info.param == Precision::F32 ? "f32" : "f64";
+                         });
+
+TEST_F(GpuTest, IfsStackedAndMatrixFormsAgreeExactly) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  const PieceBatch input = random_pieces(rng, 2, 3, 10);
+  RefineOptions options;
+  options.levels = 5;
+  const PieceResult stacked = gpu().refine(IfsScheme::four_thirds(true), input, options);
+  const PieceResult matrix = gpu().refine(IfsScheme::four_thirds(false), input, options);
+  EXPECT_EQ(stacked.last().coords, matrix.last().coords);
+}
+
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+
+ private:
+  const char* name_;
+};
+
+TEST_F(GpuTest, IfsSplitLevelsAreIdenticalToUnsplit) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  const PieceBatch input = random_pieces(rng, 3, 3, 7);
+  RefineOptions options;
+  options.levels = 6;
+  options.all_levels = true;
+  const PieceResult whole = gpu().refine(IfsScheme::sierpinski(), input, options);
+  for (const auto& [range, groups] : {std::pair{"2000", "65535"}, std::pair{"1G", "2"}}) {
+    SCOPED_TRACE(std::string("storage range ") + range + ", workgroups " + groups);
+    ScopedEnv r("SUBDIV_MAX_STORAGE_RANGE", range);
+    ScopedEnv g("SUBDIV_MAX_WORKGROUP_COUNT", groups);
+    const PieceResult split = gpu().refine(IfsScheme::sierpinski(), input, options);
+    for (std::size_t l = 0; l < whole.levels.size(); ++l)
+      EXPECT_EQ(split.levels[l].coords, whole.levels[l].coords) << "level " << l;
+  }
+}
+
+TEST_F(GpuTest, IfsOutputTooLargeIsRefusedWithTheSizeItNeeds) {
+  PieceBatch input;
+  input.coords = {0, 0, 1, 0, 0.5, 0.8};
+  RefineOptions options;
+  options.levels = 30;  // 3^30 triangles
+  try {
+    gpu().refine(IfsScheme::sierpinski(), input, options);
+    FAIL() << "expected a CapacityError";
+  } catch (const CapacityError& e) {
+    EXPECT_GT(e.needed_bytes(), std::uint64_t{1} << 40);
+  }
+}
+
+TEST_F(GpuTest, IfsTupleSizeMismatchIsRefused) {
+  PieceBatch input;
+  input.tuple_size = 4;
+  input.coords = std::vector<double>(8, 0.0);
+  EXPECT_THROW(gpu().refine(IfsScheme::sierpinski(), input, {}), InputError);
+}
+
+}  // namespace
+}  // namespace subdiv::test
