@@ -18,3 +18,15 @@ foreach(src IN LISTS test_sources)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endforeach()
+
+# The same GPU suites once more with synchronization validation (lavapipe forgives missing
+# barriers; the layer does not).
+foreach(name test_gpu_mask test_gpu_ifs)
+  add_test(NAME ${name}.sync_validation COMMAND ${name})
+  set_tests_properties(${name}.sync_validation PROPERTIES ENVIRONMENT SUBDIV_SYNC_VALIDATION=1)
+endforeach()
+
+# find_package(subdiv) from an installed tree, building and running examples/api.
+add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+         -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+set_tests_properties(install_consumer PROPERTIES RUN_SERIAL TRUE)

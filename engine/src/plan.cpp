@@ -59,6 +59,14 @@ void check_total(std::uint64_t bytes, const PlanLimits& limits) {
                         bytes);
 }
 
+void check_total_estimate(double bytes, const PlanLimits& limits) {
+  if (bytes > static_cast<double>(limits.memory)) {
+    const std::uint64_t needed =
+        bytes >= 1.8e19 ? ~std::uint64_t{0} : static_cast<std::uint64_t>(bytes);
+    check_total(needed, limits);
+  }
+}
+
 // Cuts the level made from `in` into dispatches (see MaskChunk).
 std::vector<MaskChunk> mask_chunks(const MaskLevelPlan& in, const MaskLevelPlan& out,
                                    const std::vector<std::uint32_t>& closed, int support,
@@ -191,6 +199,19 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
                        std::to_string(sizes[c]) + " points cannot be refined by " + scheme.name +
                        "; it needs at least " + std::to_string(plan.support - 1) + " points");
   }
+  {
+    // What all levels hold, in floating point so that absurd level counts cannot overflow:
+    // refused up front with the size the job would need.
+    double total = 0;
+    for (std::size_t c = 0; c < curves; ++c) {
+      double n = static_cast<double>(sizes[c]);
+      for (int level = 0; level <= levels; ++level) {
+        total += n;
+        n = batch.closed[c] ? 2 * n : 2 * n - plan.support + 2;
+      }
+    }
+    check_total_estimate(total * static_cast<double>(point_bytes), limits);
+  }
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
     lp.offsets.resize(curves + 1, 0);
@@ -243,6 +264,11 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
   for (const auto& u : users) plan.slots.push_back(plan.slots.back() + static_cast<std::uint32_t>(u.size()));
   for (const auto& u : users) plan.slots.insert(plan.slots.end(), u.begin(), u.end());
 
+  {
+    double total = 0, n = static_cast<double>(batch.piece_count());
+    for (int level = 0; level <= levels; ++level, n *= static_cast<double>(m)) total += n;
+    check_total_estimate(total * static_cast<double>(piece_bytes), limits);
+  }
   std::uint64_t pieces = batch.piece_count();
   std::uint64_t bytes = round_up(plan.slots.size() * 4, 256) +
                         round_up(scheme.rows.size() * plan.scalar_bytes, 256);

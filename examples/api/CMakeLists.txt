@@ -1,0 +1,8 @@
+# A program that uses subdiv as an installed package:
+#   cmake -S examples/api -B build-api -DCMAKE_PREFIX_PATH=/path/to/install && cmake --build build-api
+cmake_minimum_required(VERSION 3.25)
+project(subdiv_api_example LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(subdiv REQUIRED)
+add_executable(refine_chaikin refine_chaikin.cpp)
+target_link_libraries(refine_chaikin PRIVATE subdiv::engine)
