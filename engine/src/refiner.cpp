@@ -70,6 +70,25 @@ PlanLimits device_limits(const vk::VulkanBackend& backend, const RefineOptions& 
 
 }  // namespace
 
+class PreparedJob::Impl {
+ public:
+  std::unique_ptr<vk::DeviceJob> job;
+  std::uint64_t device_bytes = 0;
+};
+
+PreparedJob::PreparedJob(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PreparedJob::PreparedJob(PreparedJob&&) noexcept = default;
+PreparedJob& PreparedJob::operator=(PreparedJob&&) noexcept = default;
+PreparedJob::~PreparedJob() = default;
+
+RunTiming PreparedJob::run() {
+  const vk::ExecutionTiming t = impl_->job->run();
+  return {t.wall_ms, t.gpu_ms};
+}
+CurveResult PreparedJob::curves() const { return impl_->job->curves(); }
+PieceResult PreparedJob::pieces() const { return impl_->job->pieces(); }
+std::uint64_t PreparedJob::device_bytes() const { return impl_->device_bytes; }
+
 class Refiner::Impl {
  public:
   explicit Impl(const RefinerOptions& options) : options_(options) {
@@ -78,6 +97,33 @@ class Refiner::Impl {
 
   CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves,
                      const RefineOptions& options) {
+    if (!vulkan_) {
+      check(scheme, curves, options);
+      // Plans for the CPU too (scalar size 8), for the same errors before any work is done.
+      plan_mask(scheme, curves, options.levels, Precision::F64, host_limits(options));
+      CurveResult result;
+      result.levels = reference::refine_curves(scheme, curves, options.levels, options.all_levels);
+      return result;
+    }
+    PreparedJob job = prepare(scheme, curves, options);
+    last_timing_ = job.run();
+    return job.curves();
+  }
+
+  PreparedJob prepare(const MaskScheme& scheme, const CurveBatch& curves,
+                      const RefineOptions& options) {
+    check(scheme, curves, options);
+    need_vulkan();
+    check_precision(options.precision);
+    const MaskPlan plan = plan_mask(scheme, curves, options.levels, options.precision,
+                                    device_limits(*vulkan_, options));
+    auto impl = std::make_unique<PreparedJob::Impl>();
+    impl->job = vulkan_->prepare(plan, scheme, curves, options.all_levels);
+    impl->device_bytes = plan.device_bytes;
+    return PreparedJob(std::move(impl));
+  }
+
+  void check(const MaskScheme& scheme, const CurveBatch& curves, const RefineOptions& options) {
     check_options(options);
     check_batch(curves);
     if (scheme.coefficients.empty()) throw InputError("scheme: the mask is empty");
@@ -86,21 +132,36 @@ class Refiner::Impl {
       throw InputError("scheme: " + scheme.name +
                        " is not affine (its even and its odd coefficients must each sum to 1); "
                        "use --allow-non-affine to refine anyway");
-    if (!vulkan_) {
-      // Plans for the CPU too (scalar size 8), for the same errors before any work is done.
-      plan_mask(scheme, curves, options.levels, Precision::F64, host_limits(options));
-      CurveResult result;
-      result.levels = reference::refine_curves(scheme, curves, options.levels, options.all_levels);
-      return result;
-    }
-    check_precision(options.precision);
-    const MaskPlan plan = plan_mask(scheme, curves, options.levels, options.precision,
-                                    device_limits(*vulkan_, options));
-    return vulkan_->run(plan, scheme, curves, options.all_levels, options.precision);
   }
 
   PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
                      const RefineOptions& options) {
+    if (!vulkan_) {
+      check(scheme, pieces, options);
+      plan_ifs(scheme, pieces, options.levels, Precision::F64, host_limits(options));
+      PieceResult result;
+      result.levels = reference::refine_pieces(scheme, pieces, options.levels, options.all_levels);
+      return result;
+    }
+    PreparedJob job = prepare(scheme, pieces, options);
+    last_timing_ = job.run();
+    return job.pieces();
+  }
+
+  PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
+                      const RefineOptions& options) {
+    check(scheme, pieces, options);
+    need_vulkan();
+    check_precision(options.precision);
+    const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, options.precision,
+                                  device_limits(*vulkan_, options));
+    auto impl = std::make_unique<PreparedJob::Impl>();
+    impl->job = vulkan_->prepare(plan, scheme, pieces, options.all_levels);
+    impl->device_bytes = plan.device_bytes;
+    return PreparedJob(std::move(impl));
+  }
+
+  void check(const IfsScheme& scheme, const PieceBatch& pieces, const RefineOptions& options) {
     check_options(options);
     scheme.validate();
     check_batch(scheme, pieces);
@@ -108,25 +169,21 @@ class Refiner::Impl {
       throw InputError("scheme: " + scheme.name +
                        " is not affine (every row must sum to 1); use --allow-non-affine to "
                        "refine anyway");
-    if (!vulkan_) {
-      plan_ifs(scheme, pieces, options.levels, Precision::F64, host_limits(options));
-      PieceResult result;
-      result.levels = reference::refine_pieces(scheme, pieces, options.levels, options.all_levels);
-      return result;
-    }
-    check_precision(options.precision);
-    const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, options.precision,
-                                  device_limits(*vulkan_, options));
-    return vulkan_->run(plan, scheme, pieces, options.all_levels, options.precision);
   }
 
   Backend backend() const { return options_.backend; }
+  RunTiming last_timing() const { return last_timing_; }
+  vk::VulkanBackend* vulkan() { return vulkan_ ? &*vulkan_ : nullptr; }
   const DeviceInfo* device() const { return vulkan_ ? &vulkan_->device() : nullptr; }
   ValidationReport validation_report() const {
     return vulkan_ ? vulkan_->validation_report() : ValidationReport{};
   }
 
  private:
+  void need_vulkan() const {
+    if (!vulkan_) throw InputError("prepare: jobs are prepared on the Vulkan backend only");
+  }
+
   void check_precision(Precision precision) const {
     if (precision == Precision::F64 && !vulkan_->device().float64)
       throw InputError("precision f64: device '" + vulkan_->device().name +
@@ -135,6 +192,7 @@ class Refiner::Impl {
 
   RefinerOptions options_;
   std::optional<vk::VulkanBackend> vulkan_;
+  RunTiming last_timing_;
 };
 
 Refiner::Refiner(const RefinerOptions& options) : impl_(std::make_unique<Impl>(options)) {}
@@ -152,6 +210,17 @@ PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
   return impl_->refine(scheme, pieces, options);
 }
 
+PreparedJob Refiner::prepare(const MaskScheme& scheme, const CurveBatch& curves,
+                             const RefineOptions& options) {
+  return impl_->prepare(scheme, curves, options);
+}
+
+PreparedJob Refiner::prepare(const IfsScheme& scheme, const PieceBatch& pieces,
+                             const RefineOptions& options) {
+  return impl_->prepare(scheme, pieces, options);
+}
+
+RunTiming Refiner::last_timing() const { return impl_->last_timing(); }
 Backend Refiner::backend() const { return impl_->backend(); }
 const DeviceInfo* Refiner::device() const { return impl_->device(); }
 ValidationReport Refiner::validation_report() const { return impl_->validation_report(); }

@@ -53,6 +53,32 @@ struct ValidationReport {
   std::vector<std::string> messages;  // the first few, for test output
 };
 
+// How long one run of a job took on the device.
+struct RunTiming {
+  double wall_ms = 0;  // from submit to the fence
+  double gpu_ms = 0;   // between timestamps around all levels (0 if the queue has none)
+};
+
+// A job set up on the device once (plan, buffers, the recorded command buffer) that can be run
+// any number of times, e.g. by benchmarks. Made by Refiner::prepare (Vulkan backend only).
+class PreparedJob {
+ public:
+  PreparedJob(PreparedJob&&) noexcept;
+  PreparedJob& operator=(PreparedJob&&) noexcept;
+  ~PreparedJob();
+
+  RunTiming run();
+  CurveResult curves() const;  // after run(), for a mask job: the returned levels
+  PieceResult pieces() const;  // after run(), for an IFS job
+  std::uint64_t device_bytes() const;  // what the job holds on the device
+
+  class Impl;
+  explicit PreparedJob(std::unique_ptr<Impl> impl);
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // Keeps a Vulkan device, its pipelines and its pipeline cache across jobs.
 class Refiner {
  public:
@@ -67,6 +93,14 @@ class Refiner {
                      const RefineOptions& options = {});
   PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
                      const RefineOptions& options = {});
+
+  // Sets a job up on the device without running it (Vulkan backend; throws on the CPU one).
+  PreparedJob prepare(const MaskScheme& scheme, const CurveBatch& curves,
+                      const RefineOptions& options = {});
+  PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
+                      const RefineOptions& options = {});
+  // Timing of the last job run through refine() on the Vulkan backend.
+  RunTiming last_timing() const;
 
   Backend backend() const;
   // The device jobs run on (Vulkan backend only).

@@ -17,12 +17,6 @@ static_assert(sizeof(gpu::MaskLevelParams) <= 128, "Vulkan guarantees 128 bytes 
 
 namespace {
 
-constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
-                                        VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                                        VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-constexpr VkBufferUsageFlags kStaging =
-    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-
 template <typename T>
 std::vector<std::byte> as_push(const T& params) {
   std::vector<std::byte> bytes(sizeof(T));
@@ -33,39 +27,6 @@ std::vector<std::byte> as_push(const T& params) {
 std::uint32_t groups_for(std::uint64_t invocations, std::uint32_t local_size) {
   return static_cast<std::uint32_t>((invocations + local_size - 1) / local_size);
 }
-
-// The device buffers of a job and, where the device memory is not host-visible, the staging
-// buffers and copies that move data in and out. Host code only sees host_pointer().
-class JobBuffers {
- public:
-  JobBuffers(const Context& context, const PlanLimits& limits)
-      : set_(context, limits.max_allocation),
-        direct_(context.info().host_visible && !context.force_staging()) {}
-
-  std::size_t add(VkDeviceSize bytes, bool upload, bool download) {
-    const std::size_t device = set_.add(bytes, kStorage, MemoryKind::Device);
-    if (!direct_ && (upload || download)) {
-      const std::size_t staging = set_.add(bytes, kStaging, MemoryKind::Staging);
-      staging_[device] = staging;
-      if (upload) recording.uploads.push_back({staging, device, bytes});
-      if (download) recording.downloads.push_back({device, staging, bytes});
-    }
-    return device;
-  }
-  void allocate() { set_.allocate(); }
-  void* host_pointer(std::size_t device) const {
-    auto it = staging_.find(device);
-    return set_.mapped(it == staging_.end() ? device : it->second);
-  }
-  const BufferSet& set() const { return set_; }
-
-  Recording recording;
-
- private:
-  BufferSet set_;
-  bool direct_;
-  std::map<std::size_t, std::size_t> staging_;
-};
 
 void store(void* target, const std::vector<double>& values, std::size_t scalar_bytes) {
   if (scalar_bytes == 8) {
@@ -91,8 +52,8 @@ void store_u32(void* target, const std::vector<std::uint32_t>& values) {
   std::memcpy(target, values.data(), values.size() * 4);
 }
 
-std::string variant(const std::string& kernel, Precision precision) {
-  return kernel + (precision == Precision::F64 ? "_f64" : "_f32");
+std::string variant(const std::string& kernel, std::size_t scalar_bytes) {
+  return kernel + (scalar_bytes == 8 ? "_f64" : "_f32");
 }
 
 }  // namespace
@@ -119,33 +80,38 @@ const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindi
   return it->second;
 }
 
-CurveResult VulkanBackend::run(const MaskPlan& plan, const MaskScheme& scheme,
-                               const CurveBatch& input, bool all_levels, Precision precision) {
+std::unique_ptr<DeviceJob> VulkanBackend::prepare(const MaskPlan& plan, const MaskScheme& scheme,
+                                                  const CurveBatch& input, bool all_levels) {
   const PlanLimits lim = limits();
-  const Kernel& k = kernel(variant("mask_level", precision), 7, sizeof(gpu::MaskLevelParams));
+  const Kernel& k = kernel(variant("mask_level", plan.scalar_bytes), 7, sizeof(gpu::MaskLevelParams));
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const int last = static_cast<int>(plan.levels.size()) - 1;
 
-  JobBuffers job(context_, lim);
+  std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim));
+  StagedBuffers& buffers = job->buffers_;
   std::vector<std::size_t> points, offsets;
   for (int l = 0; l <= last; ++l) {
-    const bool wanted = l == last || all_levels;
-    points.push_back(job.add(plan.levels[l].points * dim * S, l == 0, wanted));
-    offsets.push_back(job.add(plan.levels[l].offsets.size() * 4, true, false));
+    const bool returned = l == last || all_levels;
+    points.push_back(buffers.add(plan.levels[l].points * dim * S, l == 0, returned));
+    offsets.push_back(buffers.add(plan.levels[l].offsets.size() * 4, true, false));
+    if (returned)
+      job->outputs_.push_back({points.back(), plan.levels[l].points * dim,
+                               {plan.levels[l].offsets.begin(), plan.levels[l].offsets.end()}});
   }
-  const std::size_t flags = job.add(plan.closed.size() * 4, true, false);
-  const std::size_t mask = job.add(scheme.coefficients.size() * S, true, false);
-  job.allocate();
+  const std::size_t flags = buffers.add(plan.closed.size() * 4, true, false);
+  const std::size_t mask = buffers.add(scheme.coefficients.size() * S, true, false);
+  buffers.allocate();
 
-  store(job.host_pointer(points[0]), input.coords, S);
-  for (int l = 0; l <= last; ++l) store_u32(job.host_pointer(offsets[l]), plan.levels[l].offsets);
-  store_u32(job.host_pointer(flags), plan.closed);
-  store(job.host_pointer(mask), scheme.coefficients, S);
+  store(buffers.host_pointer(points[0]), input.coords, S);
+  for (int l = 0; l <= last; ++l) store_u32(buffers.host_pointer(offsets[l]), plan.levels[l].offsets);
+  store_u32(buffers.host_pointer(flags), plan.closed);
+  store(buffers.host_pointer(mask), scheme.coefficients, S);
 
-  const BufferSet& set = job.set();
+  const BufferSet& set = buffers.set();
   const std::uint64_t align = lim.binding_alignment;
   std::uint32_t unused = 0;
+  Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
     std::vector<Dispatch> level;
     for (const MaskChunk& c : plan.levels[l].chunks) {
@@ -175,46 +141,44 @@ CurveResult VulkanBackend::run(const MaskPlan& plan, const MaskScheme& scheme,
       d.groups = groups_for(c.out_count, k.local_size());
       level.push_back(std::move(d));
     }
-    job.recording.levels.push_back(std::move(level));
+    recording.levels.push_back(std::move(level));
   }
-  last_timing_ = execute(context_, k, set, job.recording);
-
-  CurveResult result;
-  for (int l = all_levels ? 0 : last; l <= last; ++l) {
-    CurveBatch batch;
-    batch.dim = plan.dim;
-    batch.closed = input.closed;
-    batch.offsets.assign(plan.levels[l].offsets.begin(), plan.levels[l].offsets.end());
-    batch.coords = load(job.host_pointer(points[l]), plan.levels[l].points * dim, S);
-    result.levels.push_back(std::move(batch));
-  }
-  return result;
+  job->recorded_ = std::make_unique<RecordedJob>(context_, k, set, recording);
+  job->scalar_bytes_ = S;
+  job->dim_ = plan.dim;
+  job->closed_ = input.closed;
+  return job;
 }
 
-PieceResult VulkanBackend::run(const IfsPlan& plan, const IfsScheme& scheme,
-                               const PieceBatch& input, bool all_levels, Precision precision) {
+std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const IfsScheme& scheme,
+                                                  const PieceBatch& input, bool all_levels) {
   const PlanLimits lim = limits();
-  const Kernel& k = kernel(variant("ifs_level", precision), 4, sizeof(gpu::IfsLevelParams));
+  const Kernel& k = kernel(variant("ifs_level", plan.scalar_bytes), 4, sizeof(gpu::IfsLevelParams));
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const auto r = static_cast<std::uint64_t>(plan.tuple_size);
   const auto m = static_cast<std::uint64_t>(plan.map_count);
   const int last = static_cast<int>(plan.levels.size()) - 1;
 
-  JobBuffers job(context_, lim);
+  std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim));
+  StagedBuffers& buffers = job->buffers_;
   std::vector<std::size_t> points;
-  for (int l = 0; l <= last; ++l)
-    points.push_back(job.add(plan.levels[l].pieces * r * dim * S, l == 0, l == last || all_levels));
-  const std::size_t rows = job.add(scheme.rows.size() * S, true, false);
-  const std::size_t slots = job.add(plan.slots.size() * 4, true, false);
-  job.allocate();
-  store(job.host_pointer(points[0]), input.coords, S);
-  store(job.host_pointer(rows), scheme.rows, S);
-  store_u32(job.host_pointer(slots), plan.slots);
+  for (int l = 0; l <= last; ++l) {
+    const bool returned = l == last || all_levels;
+    points.push_back(buffers.add(plan.levels[l].pieces * r * dim * S, l == 0, returned));
+    if (returned) job->outputs_.push_back({points.back(), plan.levels[l].pieces * r * dim, {}});
+  }
+  const std::size_t rows = buffers.add(scheme.rows.size() * S, true, false);
+  const std::size_t slots = buffers.add(plan.slots.size() * 4, true, false);
+  buffers.allocate();
+  store(buffers.host_pointer(points[0]), input.coords, S);
+  store(buffers.host_pointer(rows), scheme.rows, S);
+  store_u32(buffers.host_pointer(slots), plan.slots);
 
-  const BufferSet& set = job.set();
+  const BufferSet& set = buffers.set();
   const std::uint64_t align = lim.binding_alignment;
   std::uint32_t unused = 0;
+  Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
     std::vector<Dispatch> level;
     for (const IfsChunk& c : plan.levels[l].chunks) {
@@ -239,16 +203,35 @@ PieceResult VulkanBackend::run(const IfsPlan& plan, const IfsScheme& scheme,
                             k.local_size());
       level.push_back(std::move(d));
     }
-    job.recording.levels.push_back(std::move(level));
+    recording.levels.push_back(std::move(level));
   }
-  last_timing_ = execute(context_, k, set, job.recording);
+  job->recorded_ = std::make_unique<RecordedJob>(context_, k, set, recording);
+  job->scalar_bytes_ = S;
+  job->dim_ = plan.dim;
+  job->tuple_size_ = plan.tuple_size;
+  return job;
+}
 
+CurveResult DeviceJob::curves() const {
+  CurveResult result;
+  for (const Output& o : outputs_) {
+    CurveBatch batch;
+    batch.dim = dim_;
+    batch.closed = closed_;
+    batch.offsets = o.offsets;
+    batch.coords = load(buffers_.host_pointer(o.buffer), o.scalars, scalar_bytes_);
+    result.levels.push_back(std::move(batch));
+  }
+  return result;
+}
+
+PieceResult DeviceJob::pieces() const {
   PieceResult result;
-  for (int l = all_levels ? 0 : last; l <= last; ++l) {
+  for (const Output& o : outputs_) {
     PieceBatch batch;
-    batch.dim = plan.dim;
-    batch.tuple_size = plan.tuple_size;
-    batch.coords = load(job.host_pointer(points[l]), plan.levels[l].pieces * r * dim, S);
+    batch.dim = dim_;
+    batch.tuple_size = tuple_size_;
+    batch.coords = load(buffers_.host_pointer(o.buffer), o.scalars, scalar_bytes_);
     result.levels.push_back(std::move(batch));
   }
   return result;

@@ -1,4 +1,5 @@
-// The Vulkan backend: carries out a plan on the device and returns the refined batches.
+// The Vulkan backend: turns a plan into a job on the device (buffers, one recorded command
+// buffer) that can be run once, or many times for benchmarks, and read back.
 #pragma once
 
 #include <map>
@@ -7,11 +8,38 @@
 
 #include "plan.hpp"
 #include "subdiv/refine.hpp"
+#include "vulkan/buffers.hpp"
 #include "vulkan/context.hpp"
 #include "vulkan/executor.hpp"
 #include "vulkan/kernel.hpp"
 
 namespace subdiv::vk {
+
+// A job set up on the device: its buffers hold the input, its command buffer every level.
+class DeviceJob {
+ public:
+  ExecutionTiming run() { return recorded_->submit(); }
+  // The returned levels, read back from the device (valid after run()).
+  CurveResult curves() const;
+  PieceResult pieces() const;
+
+ private:
+  friend class VulkanBackend;
+  DeviceJob(const Context& context, const PlanLimits& limits) : buffers_(context, limits.max_allocation) {}
+
+  struct Output {
+    std::size_t buffer = 0;
+    std::uint64_t scalars = 0;
+    std::vector<std::size_t> offsets;  // curves only
+  };
+  StagedBuffers buffers_;
+  std::unique_ptr<RecordedJob> recorded_;
+  std::vector<Output> outputs_;
+  std::size_t scalar_bytes_ = 4;
+  int dim_ = 2;
+  int tuple_size_ = 0;
+  std::vector<std::uint8_t> closed_;
+};
 
 class VulkanBackend {
  public:
@@ -19,22 +47,21 @@ class VulkanBackend {
 
   // The limits plans for this device are made with (environment overrides applied).
   PlanLimits limits() const;
-  CurveResult run(const MaskPlan& plan, const MaskScheme& scheme, const CurveBatch& input,
-                  bool all_levels, Precision precision);
-  PieceResult run(const IfsPlan& plan, const IfsScheme& scheme, const PieceBatch& input,
-                  bool all_levels, Precision precision);
+  std::unique_ptr<DeviceJob> prepare(const MaskPlan& plan, const MaskScheme& scheme,
+                                     const CurveBatch& input, bool all_levels);
+  std::unique_ptr<DeviceJob> prepare(const IfsPlan& plan, const IfsScheme& scheme,
+                                     const PieceBatch& input, bool all_levels);
 
+  const Context& context() const { return context_; }
   const DeviceInfo& device() const { return context_.info(); }
   ValidationReport validation_report() const { return context_.validation_report(); }
-  const ExecutionTiming& last_timing() const { return last_timing_; }
-
- private:
+  // A kernel by embedded name, created on first use through the pipeline cache.
   const Kernel& kernel(const std::string& name, std::uint32_t bindings, std::uint32_t push_bytes);
 
+ private:
   Context context_;
   std::unique_ptr<PipelineCacheFile> cache_;
   std::map<std::string, Kernel> kernels_;
-  ExecutionTiming last_timing_;
 };
 
 }  // namespace subdiv::vk

@@ -1,6 +1,7 @@
 #include "vulkan/buffers.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "plan.hpp"
 #include "vulkan/check.hpp"
@@ -97,6 +98,33 @@ void BufferSet::allocate() {
       next = first;
     }
   }
+}
+
+StagedBuffers::StagedBuffers(const Context& context, VkDeviceSize max_allocation)
+    : set_(context, max_allocation),
+      direct_(context.info().host_visible && !context.force_staging()) {}
+
+std::size_t StagedBuffers::add(VkDeviceSize bytes, bool upload, bool download) {
+  constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                         VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                         VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  constexpr VkBufferUsageFlags staging =
+      VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const std::size_t device = set_.add(bytes, storage, MemoryKind::Device);
+  staging_.push_back(SIZE_MAX);
+  if (!direct_ && (upload || download)) {
+    const std::size_t twin = set_.add(bytes, staging, MemoryKind::Staging);
+    staging_.push_back(SIZE_MAX);
+    staging_[device] = twin;
+    if (upload) uploads_.push_back({twin, device, bytes});
+    if (download) downloads_.push_back({device, twin, bytes});
+  }
+  return device;
+}
+
+void* StagedBuffers::host_pointer(std::size_t device_buffer) const {
+  const std::size_t twin = staging_[device_buffer];
+  return set_.mapped(twin == SIZE_MAX ? device_buffer : twin);
 }
 
 }  // namespace subdiv::vk

@@ -12,6 +12,13 @@
 
 namespace subdiv::vk {
 
+// A copy between two buffers of a BufferSet, from offset 0.
+struct Copy {
+  std::size_t source = 0;
+  std::size_t target = 0;
+  VkDeviceSize bytes = 0;
+};
+
 enum class MemoryKind {
   Device,    // where kernels read and write; host-visible on UMA devices such as lavapipe
   Staging,   // host-visible and coherent, for uploads and readbacks through vkCmdCopyBuffer
@@ -50,6 +57,29 @@ class BufferSet {
   VkDeviceSize max_allocation_;
   std::vector<Block> blocks_;    // declared first: buffers are destroyed before their memory
   std::vector<Entry> entries_;
+};
+
+// The device buffers of a job and, where device memory is not host-visible (discrete GPUs, or
+// SUBDIV_FORCE_STAGING=1), a staging twin for each buffer with data in or out, plus the copies
+// that move it. Host code only sees host_pointer(), whichever path is taken.
+class StagedBuffers {
+ public:
+  StagedBuffers(const Context& context, VkDeviceSize max_allocation);
+
+  // A device storage buffer; `upload` / `download` say whether the host writes / reads it.
+  std::size_t add(VkDeviceSize bytes, bool upload, bool download);
+  void allocate() { set_.allocate(); }
+  // Where the host writes a buffer's initial data or reads its result.
+  void* host_pointer(std::size_t device_buffer) const;
+  const BufferSet& set() const { return set_; }
+  const std::vector<Copy>& uploads() const { return uploads_; }
+  const std::vector<Copy>& downloads() const { return downloads_; }
+
+ private:
+  BufferSet set_;
+  bool direct_;
+  std::vector<std::size_t> staging_;  // per buffer: its staging twin, or SIZE_MAX
+  std::vector<Copy> uploads_, downloads_;
 };
 
 }  // namespace subdiv::vk

@@ -38,8 +38,9 @@ Binding bind_elements(const BufferSet& buffers, std::size_t buffer, std::uint64_
   return b;
 }
 
-ExecutionTiming execute(const Context& context, const Kernel& kernel, const BufferSet& buffers,
-                        const Recording& recording) {
+RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const BufferSet& buffers,
+                         const Recording& recording)
+    : context_(&context) {
   const VkDevice device = context.device();
   std::uint32_t dispatch_count = 0;
   for (const auto& level : recording.levels) dispatch_count += static_cast<std::uint32_t>(level.size());
@@ -47,16 +48,15 @@ ExecutionTiming execute(const Context& context, const Kernel& kernel, const Buff
   VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool_info.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
   pool_info.queueFamilyIndex = context.queue_family();
-  CommandPool pool = make_command_pool(device, pool_info);
+  pool_ = make_command_pool(device, pool_info);
   VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  alloc.commandPool = pool.get();
+  alloc.commandPool = pool_.get();
   alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   alloc.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;  // freed with the pool
-  SUBDIV_VK_CHECK(vkAllocateCommandBuffers(device, &alloc, &cmd));
+  SUBDIV_VK_CHECK(vkAllocateCommandBuffers(device, &alloc, &cmd_));
+  const VkCommandBuffer cmd = cmd_;
 
   // One descriptor set per dispatch, all from one pool that lives as long as this job.
-  DescriptorPool descriptors;
   std::vector<VkDescriptorSet> sets(dispatch_count);
   if (dispatch_count > 0) {
     VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, dispatch_count * kernel.bindings()};
@@ -64,10 +64,10 @@ ExecutionTiming execute(const Context& context, const Kernel& kernel, const Buff
     info.maxSets = dispatch_count;
     info.poolSizeCount = 1;
     info.pPoolSizes = &size;
-    descriptors = make_descriptor_pool(device, info);
+    descriptors_ = make_descriptor_pool(device, info);
     std::vector<VkDescriptorSetLayout> layouts(dispatch_count, kernel.set_layout());
     VkDescriptorSetAllocateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    set_info.descriptorPool = descriptors.get();
+    set_info.descriptorPool = descriptors_.get();
     set_info.descriptorSetCount = dispatch_count;
     set_info.pSetLayouts = layouts.data();
     SUBDIV_VK_CHECK(vkAllocateDescriptorSets(device, &set_info, sets.data()));
@@ -95,25 +95,23 @@ ExecutionTiming execute(const Context& context, const Kernel& kernel, const Buff
   }
 
   const bool timestamps = context.timestamp_valid_bits() > 0;
-  QueryPool queries;
   if (timestamps) {
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_TIMESTAMP;
     info.queryCount = 2;
-    queries = make_query_pool(device, info);
+    queries_ = make_query_pool(device, info);
   }
 
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   SUBDIV_VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
-  if (timestamps) vkCmdResetQueryPool(cmd, queries.get(), 0, 2);
+  if (timestamps) vkCmdResetQueryPool(cmd, queries_.get(), 0, 2);
   if (!recording.uploads.empty()) {
     for (const Copy& c : recording.uploads) copy(cmd, buffers, c);
     memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   }
   if (timestamps)
-    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries.get(), 0);
+    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.pipeline());
   std::size_t s = 0;
   for (const auto& level : recording.levels) {
@@ -129,7 +127,7 @@ ExecutionTiming execute(const Context& context, const Kernel& kernel, const Buff
                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   }
   if (timestamps)
-    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries.get(), 1);
+    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
   if (!recording.downloads.empty()) {
     memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                    VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -143,21 +141,27 @@ ExecutionTiming execute(const Context& context, const Kernel& kernel, const Buff
                    VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
   }
   SUBDIV_VK_CHECK(vkEndCommandBuffer(cmd));
+  fence_ = make_fence(device);
+}
 
-  Fence fence = make_fence(device);
+ExecutionTiming RecordedJob::submit() {
+  const Context& context = *context_;
+  const VkDevice device = context.device();
+  const bool timestamps = static_cast<bool>(queries_);
+  VkFence f = fence_.get();
+  SUBDIV_VK_CHECK(vkResetFences(device, 1, &f));
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &cmd;
+  submit.pCommandBuffers = &cmd_;
   const auto start = std::chrono::steady_clock::now();
-  SUBDIV_VK_CHECK(vkQueueSubmit(context.queue(), 1, &submit, fence.get()));
-  VkFence f = fence.get();
+  SUBDIV_VK_CHECK(vkQueueSubmit(context.queue(), 1, &submit, f));
   SUBDIV_VK_CHECK(vkWaitForFences(device, 1, &f, VK_TRUE, UINT64_MAX));
   ExecutionTiming timing;
   timing.wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (timestamps) {
     std::uint64_t stamps[2] = {0, 0};
-    SUBDIV_VK_CHECK(vkGetQueryPoolResults(device, queries.get(), 0, 2, sizeof stamps, stamps,
+    SUBDIV_VK_CHECK(vkGetQueryPoolResults(device, queries_.get(), 0, 2, sizeof stamps, stamps,
                                           sizeof(std::uint64_t),
                                           VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     const std::uint32_t bits = context.timestamp_valid_bits();
@@ -166,6 +170,11 @@ ExecutionTiming execute(const Context& context, const Kernel& kernel, const Buff
     timing.gpu_ms = static_cast<double>(ticks) * context.info().timestamp_period_ns * 1e-6;
   }
   return timing;
+}
+
+ExecutionTiming execute(const Context& context, const Kernel& kernel, const BufferSet& buffers,
+                        const Recording& recording) {
+  return RecordedJob(context, kernel, buffers, recording).submit();
 }
 
 }  // namespace subdiv::vk

@@ -34,12 +34,6 @@ struct Dispatch {
   std::uint32_t groups = 0;       // workgroups along x
 };
 
-struct Copy {
-  std::size_t source = 0;
-  std::size_t target = 0;
-  VkDeviceSize bytes = 0;
-};
-
 struct Recording {
   std::vector<Copy> uploads;                  // staging -> device, before the first level
   std::vector<std::vector<Dispatch>> levels;  // a barrier follows every level
@@ -51,6 +45,26 @@ struct ExecutionTiming {
   double gpu_ms = 0;   // timestamps around all levels (0 when the queue has none)
 };
 
+// A job recorded once into a command buffer, to be submitted once or many times (benchmarks).
+class RecordedJob {
+ public:
+  RecordedJob(const Context& context, const Kernel& kernel, const BufferSet& buffers,
+              const Recording& recording);
+  RecordedJob(const RecordedJob&) = delete;
+  RecordedJob& operator=(const RecordedJob&) = delete;
+  // Submits the command buffer, waits for it, returns the timing.
+  ExecutionTiming submit();
+
+ private:
+  const Context* context_;
+  CommandPool pool_;
+  DescriptorPool descriptors_;
+  QueryPool queries_;
+  Fence fence_;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;  // freed with pool_
+};
+
+// Records and submits once.
 ExecutionTiming execute(const Context& context, const Kernel& kernel, const BufferSet& buffers,
                         const Recording& recording);
 
