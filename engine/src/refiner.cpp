@@ -7,6 +7,7 @@
 #include "subdiv/reference.hpp"
 #include "subdiv/refine.hpp"
 #include "vulkan/backend.hpp"
+#include "vulkan/ceilings.hpp"
 
 namespace subdiv {
 
@@ -218,6 +219,12 @@ PreparedJob Refiner::prepare(const MaskScheme& scheme, const CurveBatch& curves,
 PreparedJob Refiner::prepare(const IfsScheme& scheme, const PieceBatch& pieces,
                              const RefineOptions& options) {
   return impl_->prepare(scheme, pieces, options);
+}
+
+std::vector<DeviceCeiling> Refiner::measure_ceilings(std::uint64_t bytes, int runs) {
+  vk::VulkanBackend* backend = impl_->vulkan();
+  if (!backend) throw InputError("ceilings are measured on the Vulkan backend only");
+  return vk::measure_ceilings(*backend, bytes, runs);
 }
 
 RunTiming Refiner::last_timing() const { return impl_->last_timing(); }

@@ -79,6 +79,14 @@ class PreparedJob {
   std::unique_ptr<Impl> impl_;
 };
 
+// One measured ceiling of the device: what a trivial kernel or a copy reaches, counting the
+// bytes read plus the bytes written.
+struct DeviceCeiling {
+  std::string name;  // "copy_shader_4_vec4_contiguous", "expand_shader", "copy_buffer", ...
+  double gbps = 0;   // from the median wall time of the runs
+  double gpu_gbps = 0;  // from the median timestamp interval (0 without timestamps)
+};
+
 // Keeps a Vulkan device, its pipelines and its pipeline cache across jobs.
 class Refiner {
  public:
@@ -99,6 +107,9 @@ class Refiner {
                       const RefineOptions& options = {});
   PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
                       const RefineOptions& options = {});
+  // Measures copy kernels and vkCmdCopyBuffer over a source of `bytes` (Vulkan backend only):
+  // the ceilings benchmarks compare kernels with. Each is the median of `runs` after a warm-up.
+  std::vector<DeviceCeiling> measure_ceilings(std::uint64_t bytes, int runs);
   // Timing of the last job run through refine() on the Vulkan backend.
   RunTiming last_timing() const;
 

@@ -70,12 +70,13 @@ VulkanBackend::VulkanBackend(const RefinerOptions& options) : context_(options) 
 PlanLimits VulkanBackend::limits() const { return PlanLimits::from_device(context_.info()); }
 
 const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindings,
-                                    std::uint32_t push_bytes) {
-  auto it = kernels_.find(name);
+                                    std::uint32_t push_bytes, const Specialization& constants) {
+  const std::string key = name + constants.key();
+  auto it = kernels_.find(key);
   if (it == kernels_.end())
     it = kernels_
-             .emplace(name, Kernel::create(context_.device(), cache_->get(), name, bindings,
-                                           push_bytes, limits().local_size))
+             .emplace(key, Kernel::create(context_.device(), cache_->get(), name, bindings,
+                                          push_bytes, limits().local_size, constants))
              .first;
   return it->second;
 }

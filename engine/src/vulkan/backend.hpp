@@ -56,7 +56,8 @@ class VulkanBackend {
   const DeviceInfo& device() const { return context_.info(); }
   ValidationReport validation_report() const { return context_.validation_report(); }
   // A kernel by embedded name, created on first use through the pipeline cache.
-  const Kernel& kernel(const std::string& name, std::uint32_t bindings, std::uint32_t push_bytes);
+  const Kernel& kernel(const std::string& name, std::uint32_t bindings, std::uint32_t push_bytes,
+                       const Specialization& constants = {});
 
  private:
   Context context_;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -11,8 +12,21 @@
 
 namespace subdiv::vk {
 
+std::string Specialization::key() const {
+  std::string key;
+  char text[24];
+  for (const VkSpecializationMapEntry& e : entries_) {
+    std::uint64_t value = 0;
+    std::memcpy(&value, data_.data() + e.offset, e.size);
+    std::snprintf(text, sizeof text, "/%u=%llx", e.constantID, static_cast<unsigned long long>(value));
+    key += text;
+  }
+  return key;
+}
+
 Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string& name,
-                      std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size) {
+                      std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size,
+                      const Specialization& constants) {
   Kernel k;
   k.bindings_ = bindings;
   k.push_bytes_ = push_bytes;
@@ -40,8 +54,17 @@ Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string&
   k.layout_ = make_pipeline_layout(device, layout_info);
 
   ShaderModule module = make_shader_module(device, embedded_shader(name));
-  VkSpecializationMapEntry entry{0, 0, sizeof(std::uint32_t)};
-  VkSpecializationInfo specialization{1, &entry, sizeof(std::uint32_t), &k.local_size_};
+  // Constant 0 is the workgroup size; the others follow it in one data block.
+  std::vector<VkSpecializationMapEntry> entries{{0, 0, sizeof(std::uint32_t)}};
+  std::vector<std::byte> data(sizeof(std::uint32_t));
+  std::memcpy(data.data(), &k.local_size_, sizeof(std::uint32_t));
+  for (VkSpecializationMapEntry e : constants.entries()) {
+    e.offset += static_cast<std::uint32_t>(data.size());
+    entries.push_back(e);
+  }
+  data.insert(data.end(), constants.data().begin(), constants.data().end());
+  VkSpecializationInfo specialization{static_cast<std::uint32_t>(entries.size()), entries.data(),
+                                      data.size(), data.data()};
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;

@@ -17,11 +17,33 @@ namespace subdiv::vk {
 // The SPIR-V compiled into the library at build time (cmake/EmbedShaders.cmake).
 std::span<const std::uint32_t> embedded_shader(const std::string& name);
 
+// Specialization constants beyond the workgroup size (which is always constant 0).
+class Specialization {
+ public:
+  template <typename T>
+  Specialization& set(std::uint32_t id, T value) {
+    static_assert(sizeof(T) == 4 || sizeof(T) == 8);
+    entries_.push_back({id, static_cast<std::uint32_t>(data_.size()), sizeof(T)});
+    const auto* bytes = reinterpret_cast<const std::byte*>(&value);
+    data_.insert(data_.end(), bytes, bytes + sizeof(T));
+    return *this;
+  }
+  const std::vector<VkSpecializationMapEntry>& entries() const { return entries_; }
+  const std::vector<std::byte>& data() const { return data_; }
+  // A key that tells two specializations apart, for caching pipelines.
+  std::string key() const;
+
+ private:
+  std::vector<VkSpecializationMapEntry> entries_;
+  std::vector<std::byte> data_;
+};
+
 class Kernel {
  public:
   // `name` is the embedded shader, e.g. "mask_level_f32".
   static Kernel create(VkDevice device, VkPipelineCache cache, const std::string& name,
-                       std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size);
+                       std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size,
+                       const Specialization& constants = {});
 
   VkPipeline pipeline() const { return pipeline_.get(); }
   VkPipelineLayout layout() const { return layout_.get(); }
