@@ -1,0 +1,144 @@
+#include "cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <new>
+#include <string>
+
+#include "commands.hpp"
+#include "host_error.hpp"
+#include "json_field.hpp"
+#include "output_file.hpp"
+#include "subdiv/error.hpp"
+#include "subdiv/refine.hpp"
+
+namespace subdiv::host {
+
+namespace {
+
+int report(const std::string& message, int code) {
+  std::fprintf(stderr, "subdiv: error: %s\n", one_line(message).c_str());
+  return code;
+}
+
+// --backend, --precision, --device and --memory-limit, bound to `settings`.
+void add_engine_options(CLI::App* command, EngineSettings& settings, std::string& backend,
+                        std::string& precision, bool with_backend) {
+  if (with_backend)
+    command->add_option("--backend", backend, "vulkan (default) or cpu (the double reference)")
+        ->check(CLI::IsMember({"vulkan", "cpu"}));
+  command->add_option("--precision", precision, "f32 (default) or f64 (needs shaderFloat64)")
+      ->check(CLI::IsMember({"f32", "f64"}));
+  command->add_option("--device", settings.device,
+                      "device index or name substring (default: SUBDIV_DEVICE, else discrete, "
+                      "integrated, virtual, CPU)");
+  command->add_option("--memory-limit", settings.memory_limit,
+                      "the most a job may hold, e.g. 512M or 2G (powers of 1024; default half "
+                      "the RAM)");
+}
+
+void apply_engine_names(EngineSettings& settings, const std::string& backend,
+                        const std::string& precision) {
+  settings.backend = backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
+  settings.precision = precision == "f64" ? Precision::F64 : Precision::F32;
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  install_signal_handlers();
+
+  CLI::App app{
+      "subdiv: refine curves and fractals by subdivision on Vulkan compute shaders, "
+      "with a double-precision CPU reference.",
+      "subdiv"};
+  app.set_version_flag("--version", std::string("subdiv ") + subdiv::version());
+  app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 ok, 1 check found an error over tolerance, 2 bad input or usage, 3 device "
+      "or run-time failure, 130/143 interrupted by SIGINT/SIGTERM.");
+
+  RefineCommand refine;
+  std::string refine_backend = "vulkan", refine_precision = "f32", refine_format;
+  int refine_levels = 0;
+  CLI::App* refine_app =
+      app.add_subcommand("refine", "refine a JSON spec and write CSV, SVG or OBJ");
+  refine_app->add_option("spec", refine.spec, "the JSON spec")->required();
+  refine_app
+      ->add_option("-o,--output", refine.output,
+                   "output file (.csv, .svg, .obj) or - for "
+                   "CSV on stdout")
+      ->required();
+  CLI::Option* refine_levels_option =
+      refine_app->add_option("--levels", refine_levels, "levels (overrides the spec's \"levels\")");
+  CLI::Option* refine_format_option = refine_app->add_option(
+      "--format", refine_format, "csv, svg or obj (default: from the output's extension)");
+  refine_format_option->check(CLI::IsMember({"csv", "svg", "obj"}));
+  refine_app->add_flag("--allow-non-affine", refine.allow_non_affine,
+                       "accept masks and maps that do not reproduce constants");
+  refine_app->add_flag("--all-levels", refine.all_levels,
+                       "write every level, the input first (CSV, with a leading level column)");
+  add_engine_options(refine_app, refine.engine, refine_backend, refine_precision, true);
+
+  CheckCommand check;
+  std::string check_precision = "f32", unused_backend;
+  int check_levels = 0;
+  CLI::App* check_app = app.add_subcommand(
+      "check",
+      "run a spec on the CPU reference and on Vulkan; per level, the max error against "
+      "the tolerance (exit 1 when over)");
+  check_app->add_option("spec", check.spec, "the JSON spec")->required();
+  CLI::Option* check_levels_option =
+      check_app->add_option("--levels", check_levels, "levels (overrides the spec's \"levels\")");
+  check_app->add_flag("--allow-non-affine", check.allow_non_affine,
+                      "accept masks and maps that do not reproduce constants");
+  add_engine_options(check_app, check.engine, unused_backend, check_precision, false);
+
+  app.add_subcommand("devices", "list the Vulkan devices and their key limits");
+
+  DemoCommand demo;
+  std::string demo_backend = "vulkan", demo_precision = "f32";
+  CLI::App* demo_app = app.add_subcommand(
+      "demo", "refine every example spec; write a CSV and an SVG of each into ./out/");
+  demo_app->add_option("--examples", demo.examples,
+                       "folder of example specs (default: found "
+                       "next to the program)");
+  demo_app->add_option("--out", demo.out_dir, "output folder (default: out)");
+  add_engine_options(demo_app, demo.engine, demo_backend, demo_precision, true);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    return report(std::string(e.what()) + " (see subdiv --help)", exit_code::bad_input);
+  }
+
+  try {
+    if (refine_app->parsed()) {
+      if (*refine_levels_option) refine.levels = refine_levels;
+      if (*refine_format_option) refine.format = refine_format;
+      apply_engine_names(refine.engine, refine_backend, refine_precision);
+      return run_refine(refine);
+    }
+    if (check_app->parsed()) {
+      if (*check_levels_option) check.levels = check_levels;
+      apply_engine_names(check.engine, "vulkan", check_precision);
+      return run_check(check, stdout);
+    }
+    if (demo_app->parsed()) {
+      apply_engine_names(demo.engine, demo_backend, demo_precision);
+      return run_demo(demo, argc > 0 ? argv[0] : nullptr, stdout);
+    }
+    return run_devices(stdout);
+  } catch (const Error& e) {
+    return report(e.what(), exit_code_for(e.kind()));
+  } catch (const std::bad_alloc&) {
+    return report("out of memory", exit_code::runtime_failure);
+  } catch (const std::exception& e) {
+    return report(e.what(), exit_code::runtime_failure);
+  }
+}
+
+}  // namespace subdiv::host

@@ -1,0 +1,59 @@
+// The subcommands of the subdiv program, each given its parsed options. They return the exit
+// code and throw subdiv::Error (mapped to exit codes by the caller) on failure.
+#pragma once
+
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "subdiv/refine.hpp"
+
+namespace subdiv::host {
+
+// Settings shared by the commands that run jobs.
+struct EngineSettings {
+  Backend backend = Backend::Vulkan;
+  Precision precision = Precision::F32;
+  std::string device;        // --device: index or name substring; empty: default choice
+  std::string memory_limit;  // --memory-limit text; empty: the default
+};
+
+RefinerOptions refiner_options(const EngineSettings& settings);
+// A Refiner for the settings; a Vulkan start-up failure says that --backend cpu needs no Vulkan.
+Refiner make_refiner(const EngineSettings& settings);
+const char* precision_name(Precision precision);
+// "llvmpipe (LLVM 15.0.6, 256 bits) [cpu]" or "the CPU reference (double precision)".
+std::string describe_backend(const Refiner& refiner);
+
+struct RefineCommand {
+  std::string spec;
+  std::string output;
+  std::optional<int> levels;
+  std::optional<std::string> format;
+  bool allow_non_affine = false;
+  bool all_levels = false;
+  EngineSettings engine;
+};
+int run_refine(const RefineCommand& command);
+
+struct CheckCommand {
+  std::string spec;
+  std::optional<int> levels;
+  bool allow_non_affine = false;
+  EngineSettings engine;  // the backend is ignored: check runs both
+};
+// Prints the per-level table to `out`; returns 1 when any level is over its tolerance.
+int run_check(const CheckCommand& command, std::FILE* out);
+
+// Prints every Vulkan device and its key limits.
+int run_devices(std::FILE* out);
+
+struct DemoCommand {
+  std::string examples;  // --examples: the folder of specs; empty: found next to the program
+  std::string out_dir = "out";
+  EngineSettings engine;
+};
+// `program` is argv[0], a fallback for finding the executable.
+int run_demo(const DemoCommand& command, const char* program, std::FILE* out);
+
+}  // namespace subdiv::host

@@ -1,0 +1,167 @@
+#include "ply_writer.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+#include "subdiv/error.hpp"
+
+namespace subdiv::host {
+
+namespace {
+
+constexpr std::uint64_t kMaxVertices = std::numeric_limits<std::uint32_t>::max();
+
+}  // namespace
+
+PlyWriter::PlyWriter(std::FILE* out, const PlyLayout& layout, std::string label)
+    : layout_(layout), sink_(out, std::move(label)) {
+  if (layout.dim < 1 || layout.dim > 4)
+    throw std::logic_error("PlyWriter: dim " + std::to_string(layout.dim) + "; expected 1 to 4");
+  if (layout.vertices > kMaxVertices)
+    throw InputError(sink_.label() + ": " + std::to_string(layout.vertices) +
+                     " vertices; a PLY file indexes at most " + std::to_string(kMaxVertices) +
+                     " (write .npy or raw instead)");
+  wide_index_ =
+      layout.vertices > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
+  const char* scalar = layout.precision == Precision::F64 ? "double" : "float";
+  const char* index = wide_index_ ? "uint" : "int";
+  std::string header = "ply\nformat binary_little_endian 1.0\n";
+  if (!layout.comment.empty()) header += "comment " + layout.comment + "\n";
+  header += "element vertex " + std::to_string(layout.vertices) + "\n";
+  for (const char* axis : {"x", "y", "z"})
+    header += std::string("property ") + scalar + " " + axis + "\n";
+  if (layout.dim == 4) header += std::string("property ") + scalar + " w\n";
+  if (layout.edges > 0) {
+    header += "element edge " + std::to_string(layout.edges) + "\n";
+    header += std::string("property ") + index + " vertex1\n";
+    header += std::string("property ") + index + " vertex2\n";
+  }
+  if (layout.faces > 0) {
+    header += "element face " + std::to_string(layout.faces) + "\n";
+    header += std::string("property list uchar ") + index + " vertex_indices\n";
+  }
+  header += "end_header\n";
+  sink_.bytes(header.data(), header.size());
+}
+
+void PlyWriter::write_vertices(std::span<const double> coords) {
+  const auto dim = static_cast<std::size_t>(layout_.dim);
+  if (coords.size() % dim != 0)
+    throw std::logic_error(sink_.label() + ": vertex coordinates not a multiple of dim");
+  const std::uint64_t n = coords.size() / dim;
+  if (n > layout_.vertices - vertices_)
+    throw std::logic_error(sink_.label() + ": more vertices than the header promised");
+  const int stored = layout_.dim == 4 ? 4 : 3;
+  for (std::size_t i = 0; i < coords.size(); i += dim) {
+    for (int d = 0; d < stored; ++d) {
+      const double v = static_cast<std::size_t>(d) < dim ? coords[i + d] : 0.0;
+      if (layout_.precision == Precision::F64)
+        sink_.put(v);
+      else
+        sink_.put(static_cast<float>(v));
+    }
+  }
+  vertices_ += n;
+}
+
+void PlyWriter::put_index(std::uint64_t index) {
+  if (index >= layout_.vertices)
+    throw std::logic_error(sink_.label() + ": vertex index " + std::to_string(index) +
+                           " out of range");
+  if (wide_index_)
+    sink_.put(static_cast<std::uint32_t>(index));
+  else
+    sink_.put(static_cast<std::int32_t>(index));
+}
+
+void PlyWriter::write_edge(std::uint64_t a, std::uint64_t b) {
+  if (vertices_ != layout_.vertices || edges_ == layout_.edges)
+    throw std::logic_error(sink_.label() + ": edge written out of order or over the count");
+  put_index(a);
+  put_index(b);
+  ++edges_;
+}
+
+void PlyWriter::write_face(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  if (vertices_ != layout_.vertices || edges_ != layout_.edges || faces_ == layout_.faces)
+    throw std::logic_error(sink_.label() + ": face written out of order or over the count");
+  sink_.put(std::uint8_t{3});
+  put_index(a);
+  put_index(b);
+  put_index(c);
+  ++faces_;
+}
+
+void PlyWriter::finish() {
+  if (vertices_ != layout_.vertices || edges_ != layout_.edges || faces_ != layout_.faces)
+    throw std::logic_error(sink_.label() + ": finished with " + std::to_string(vertices_) +
+                           " vertices, " + std::to_string(edges_) + " edges, " +
+                           std::to_string(faces_) + " faces; the header promised " +
+                           std::to_string(layout_.vertices) + ", " + std::to_string(layout_.edges) +
+                           ", " + std::to_string(layout_.faces));
+  sink_.flush();
+}
+
+std::uint64_t ply_curve_edge_count(const CurveBatch& batch) {
+  std::uint64_t edges = 0;
+  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+    const std::size_t n = batch.curve_size(c);
+    if (n >= 2) edges += n - 1;
+    if (batch.closed[c] && n >= 3) ++edges;
+  }
+  return edges;
+}
+
+void write_ply_curves(std::FILE* out, const CurveBatch& batch, Precision precision,
+                      const std::string& label) {
+  PlyLayout layout;
+  layout.vertices = batch.point_count();
+  layout.dim = batch.dim;
+  layout.edges = ply_curve_edge_count(batch);
+  layout.precision = precision;
+  layout.comment = "subdiv curves: " + std::to_string(batch.curve_count()) + " curves, dim " +
+                   std::to_string(batch.dim);
+  PlyWriter writer(out, layout, label);
+  writer.write_vertices(batch.coords);
+  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+    const std::size_t first = batch.offsets[c], end = batch.offsets[c + 1];
+    for (std::size_t i = first; i + 1 < end; ++i) writer.write_edge(i, i + 1);
+    if (batch.closed[c] && end - first >= 3) writer.write_edge(end - 1, first);
+  }
+  writer.finish();
+}
+
+std::uint64_t ply_piece_edge_count(const PieceBatch& batch, bool bezier) {
+  const auto r = static_cast<std::uint64_t>(batch.tuple_size);
+  if (r < 2 || (r == 3 && !bezier)) return 0;
+  return batch.piece_count() * (bezier || r == 2 ? r - 1 : r);
+}
+
+void write_ply_pieces(std::FILE* out, const PieceBatch& batch, Precision precision,
+                      const std::string& label, bool bezier) {
+  const std::uint64_t pieces = batch.piece_count();
+  const auto r = static_cast<std::uint64_t>(batch.tuple_size);
+  PlyLayout layout;
+  layout.vertices = pieces * r;
+  layout.dim = batch.dim;
+  layout.precision = precision;
+  const bool triangles = r == 3 && !bezier;
+  if (triangles) layout.faces = pieces;
+  layout.edges = ply_piece_edge_count(batch, bezier);
+  layout.comment = "subdiv pieces: " + std::to_string(pieces) + " pieces of " + std::to_string(r) +
+                   " points, dim " + std::to_string(batch.dim);
+  PlyWriter writer(out, layout, label);
+  writer.write_vertices(std::span<const double>(batch.coords.data(), layout.vertices * layout.dim));
+  for (std::uint64_t t = 0; t < pieces; ++t) {
+    const std::uint64_t base = t * r;
+    if (triangles) {
+      writer.write_face(base, base + 1, base + 2);
+    } else if (r >= 2) {
+      for (std::uint64_t v = 0; v + 1 < r; ++v) writer.write_edge(base + v, base + v + 1);
+      if (!bezier && r >= 3) writer.write_edge(base + r - 1, base);
+    }
+  }
+  writer.finish();
+}
+
+}  // namespace subdiv::host

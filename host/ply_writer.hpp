@@ -1,0 +1,70 @@
+// Binary little-endian PLY output, streamed:
+//   element vertex N: float (F32) or double (F64) x, y, z; 1-D and 2-D points get z = 0 (and
+//                     y = 0 for 1-D); 4-D points add a fourth property w.
+//   curves:           every output point is a vertex, in order; element edge (int vertex1,
+//                     vertex2) joins consecutive points of each curve, and a closed curve of 3 or
+//                     more points gets the edge from its last point back to its first.
+//   IFS pieces:       every piece's points are vertices of their own (not welded: piece t,
+//                     point v is vertex t*r + v, so the vertex list is the batch in MATH.md
+//                     order); triangles (r = 3) are element face (list uchar int
+//                     vertex_indices); other tuple sizes r >= 2 are edges of the piece's closed
+//                     polygon (r edges; a single edge for r = 2) or, for Bezier control
+//                     polygons, of its open polyline (r - 1 edges, also for r = 3), as the OBJ
+//                     writer draws them; r = 1 writes the vertices only.
+// Indices are int (uint above 2^31 - 1 vertices); over 2^32 - 1 vertices is an InputError.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <string>
+
+#include "binary_sink.hpp"
+#include "subdiv/geometry.hpp"
+#include "subdiv/refine.hpp"
+
+namespace subdiv::host {
+
+// What a PLY file will hold; the header is written from it before any data.
+struct PlyLayout {
+  std::uint64_t vertices = 0;
+  int dim = 3;  // of the input points, 1..4
+  std::uint64_t edges = 0;
+  std::uint64_t faces = 0;  // triangles
+  Precision precision = Precision::F32;
+  std::string comment;  // one line, optional
+};
+
+// Writes the header on construction, then the elements in header order: all vertices, then all
+// edges, then all faces. Writing out of order, too many, an index out of range, or finishing
+// with fewer than promised throws std::logic_error.
+class PlyWriter {
+ public:
+  PlyWriter(std::FILE* out, const PlyLayout& layout, std::string label);
+  // Vertices, `dim` coordinates each (a multiple of dim values).
+  void write_vertices(std::span<const double> coords);
+  void write_edge(std::uint64_t a, std::uint64_t b);
+  void write_face(std::uint64_t a, std::uint64_t b, std::uint64_t c);
+  void finish();
+
+ private:
+  void put_index(std::uint64_t index);
+
+  PlyLayout layout_;
+  BinarySink sink_;
+  bool wide_index_ = false;  // uint rather than int indices
+  std::uint64_t vertices_ = 0, edges_ = 0, faces_ = 0;
+};
+
+// The edges write_ply_curves writes for a batch.
+std::uint64_t ply_curve_edge_count(const CurveBatch& batch);
+
+void write_ply_curves(std::FILE* out, const CurveBatch& batch, Precision precision,
+                      const std::string& label = "output");
+// The edges write_ply_pieces writes for a batch.
+std::uint64_t ply_piece_edge_count(const PieceBatch& batch, bool bezier);
+
+void write_ply_pieces(std::FILE* out, const PieceBatch& batch, Precision precision,
+                      const std::string& label = "output", bool bezier = false);
+
+}  // namespace subdiv::host

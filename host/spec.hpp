@@ -1,0 +1,40 @@
+// The JSON job spec: parsing and checking it into a Job, with errors that name the file and the
+// field ("spec.json: curves[3].points[7]: expected 2 numbers, got 3").
+//
+//   {"version": 1, "description": "...", "scheme": {...}, "levels": 5,
+//    "curves": [{"closed": false, "points": [[0,0],[1,2]] | "points_file": "poly.csv"}]}
+//   {"scheme": {"type": "ifs", ...} | {"type": "bezier", ...}, "levels": 8,
+//    "pieces": [[[0,0],[1,0],[0.5,0.866]]]}
+// Curve schemes: bspline (degree), chaikin, four-point, mask (mask, denominator).
+// Piece schemes: ifs (maps + denominator | stacked {rows, maps} + denominator |
+// preset "sierpinski"/"four-thirds" + form "matrix"/"stacked"), bezier (degree, split).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "job.hpp"
+
+namespace subdiv::host {
+
+// Limits a spec is held to.
+inline constexpr int kMaxCurveLevels = 30;  // points grow as 2^L
+inline constexpr int kMaxPieceLevels = 64;  // pieces grow as m^L (m = 1 stays at 1)
+inline constexpr int kMaxMaps = 1024;
+inline constexpr int kMaxMaskSize = 1024;
+
+struct SpecOptions {
+  std::optional<int> levels;      // --levels: overrides the spec's "levels"
+  bool allow_non_affine = false;  // --allow-non-affine
+};
+
+// Reads and checks a spec file; points files are found relative to the spec's folder.
+Job parse_spec_file(const std::filesystem::path& path, const SpecOptions& options = {});
+
+// The same from text; `label` names the spec in messages, `base_dir` resolves points files.
+Job parse_spec_text(std::string_view text, const std::string& label,
+                    const std::filesystem::path& base_dir, const SpecOptions& options = {});
+
+}  // namespace subdiv::host
