@@ -64,10 +64,13 @@ void PlyWriter::write_vertices(std::span<const double> coords) {
   vertices_ += n;
 }
 
-void PlyWriter::put_index(std::uint64_t index) {
+void PlyWriter::check_index(std::uint64_t index) const {
   if (index >= layout_.vertices)
     throw std::logic_error(sink_.label() + ": vertex index " + std::to_string(index) +
                            " out of range");
+}
+
+void PlyWriter::put_index(std::uint64_t index) {
   if (wide_index_)
     sink_.put(static_cast<std::uint32_t>(index));
   else
@@ -77,6 +80,8 @@ void PlyWriter::put_index(std::uint64_t index) {
 void PlyWriter::write_edge(std::uint64_t a, std::uint64_t b) {
   if (vertices_ != layout_.vertices || edges_ == layout_.edges)
     throw std::logic_error(sink_.label() + ": edge written out of order or over the count");
+  check_index(a);
+  check_index(b);
   put_index(a);
   put_index(b);
   ++edges_;
@@ -85,6 +90,9 @@ void PlyWriter::write_edge(std::uint64_t a, std::uint64_t b) {
 void PlyWriter::write_face(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
   if (vertices_ != layout_.vertices || edges_ != layout_.edges || faces_ == layout_.faces)
     throw std::logic_error(sink_.label() + ": face written out of order or over the count");
+  check_index(a);
+  check_index(b);
+  check_index(c);
   sink_.put(std::uint8_t{3});
   put_index(a);
   put_index(b);

@@ -48,6 +48,7 @@ class PlyWriter {
   void finish();
 
  private:
+  void check_index(std::uint64_t index) const;
   void put_index(std::uint64_t index);
 
   PlyLayout layout_;
