@@ -11,24 +11,31 @@ namespace subdiv::gpu {
 using uint = std::uint32_t;
 #endif
 
-// One dispatch of a mask level over a batch of curves (or a piece of one long curve).
-// Point indices are global within their level; *_base fields give the element (scalar or
-// table entry) at which each binding starts, since bindings begin at aligned offsets.
+// Outputs per invocation of the mask kernel: one block of consecutive outputs of one curve.
+#define SUBDIV_MASK_BLOCK 8
+// Masks up to this length get the unrolled fast path (coefficients as specialization constants).
+#define SUBDIV_MASK_MAX_FAST_SUPPORT 16
+
+// One dispatch of a mask level over a run of output blocks of a batch of curves. Point indices
+// are device positions in their level buffer (curves start at aligned positions); *_base fields
+// give the element at which each binding starts, since bindings begin at aligned offsets. The
+// level's table (one uint buffer) holds, at the *_at entries: per curve (start, count) of the
+// input and of the output level, the block offsets (C+1), the closed flags, each dispatch
+// group's first curve, and the mask's bits.
 struct MaskLevelParams {
-  uint item_first;      // first curve of this dispatch
-  uint item_count;      // curves it touches
-  uint out_first;       // first output point (global index in the new level)
-  uint out_count;       // output points computed by this dispatch
-  uint in_first;        // first input point held by the main input binding
-  uint in_count;        // input points held by it
-  uint in_base;         // scalar index at which the main input binding starts
-  uint tail_base;       // scalar index at which the tail input binding starts (closed wrap)
-  uint out_base;        // scalar index at which the output binding starts
-  uint in_offsets_base;   // entry of the input level's offsets table where its binding starts
-  uint out_offsets_base;  // the same for the output level's table
-  uint flags_base;        // the same for the closed flags
-  uint dim;             // coordinates per point, 1..4
-  uint support;         // K, the mask's length
+  uint block_first;    // first output block of this dispatch (index within the level)
+  uint block_count;    // blocks, one per invocation
+  uint groups_at;      // table entry of this dispatch's first group's first curve
+  uint in_first;       // first input point held by the main input binding
+  uint in_count;       // input points held by it
+  uint in_base;        // scalar index at which the main input binding starts
+  uint tail_base;      // scalar index at which the tail input binding starts (closed wrap)
+  uint out_base;       // scalar index at which the output binding starts
+  uint in_curves_at;   // table entry of the input level's (start, count) pairs
+  uint out_curves_at;  // table entry of the output level's (start, count) pairs
+  uint blocks_at;      // table entry of the block offsets
+  uint flags_at;       // table entry of the closed flags
+  uint mask_at;        // table entry of the mask (float bits, or double as two uints)
 };
 
 // One dispatch of an IFS level: every invocation computes one distinct new point (row q of

@@ -5,3 +5,8 @@
 #else
 #define SCALAR float
 #endif
+#ifdef SUBDIV_F64
+#define VEC4 dvec4
+#else
+#define VEC4 vec4
+#endif

@@ -117,8 +117,8 @@ TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
       options.levels = 4;
       options.all_levels = true;
       const CurveResult whole = gpu().refine(scheme, input, options);
-      for (const auto& [range, groups] : {std::pair{"4096", "65535"}, std::pair{"1G", "3"},
-                                          std::pair{"1000", "2"}}) {
+      for (const auto& [range, groups] : {std::pair{"16K", "65535"}, std::pair{"1G", "3"},
+                                          std::pair{"24K", "2"}}) {
         SCOPED_TRACE(std::string("storage range ") + range + ", workgroups " + groups +
                      ", degree " + std::to_string(degree) + ", dim " + std::to_string(dim));
         ScopedEnv r("SUBDIV_MAX_STORAGE_RANGE", range);

@@ -6,7 +6,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <numeric>
+#include <stdexcept>
 
+#include "kernel_params.h"
 #include "subdiv/error.hpp"
 
 namespace subdiv {
@@ -67,77 +70,71 @@ void check_total_estimate(double bytes, const PlanLimits& limits) {
   }
 }
 
-// Cuts the level made from `in` into dispatches (see MaskChunk).
-std::vector<MaskChunk> mask_chunks(const MaskLevelPlan& in, const MaskLevelPlan& out,
-                                   const std::vector<std::uint32_t>& closed, int support,
-                                   std::uint64_t point_bytes, const PlanLimits& limits) {
+std::uint64_t curve_of_block(const std::vector<std::uint32_t>& blocks, std::uint64_t b) {
+  return static_cast<std::uint64_t>(
+      std::upper_bound(blocks.begin(), blocks.end(), static_cast<std::uint32_t>(b)) -
+      blocks.begin() - 1);
+}
+
+// Cuts the making of `out` from `in` into dispatches of whole blocks (see MaskChunk), each
+// within the binding range and the group-count limit, and fills out.group_curves.
+void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
+                 const std::vector<std::uint32_t>& closed, int support, const MaskWindow& w,
+                 std::uint64_t point_bytes, const PlanLimits& limits) {
+  constexpr std::uint64_t B = SUBDIV_MASK_BLOCK;
   const std::uint64_t per_binding = points_per_binding(limits, point_bytes);
-  const std::uint64_t table_entries = points_per_binding(limits, 4) - 1;
-  const std::uint64_t cap_out = std::min({per_binding, table_entries,
-                                          std::uint64_t{limits.max_groups} * limits.local_size});
-  const std::uint64_t cap_in = per_binding;
-  const auto K = static_cast<std::uint64_t>(support);
-  if (cap_out < 1 || cap_in < K + 4)
+  const auto pre = static_cast<std::uint64_t>(w.pre);
+  const auto load = static_cast<std::uint64_t>(w.load);
+  const auto gap = static_cast<std::uint64_t>(w.alignment - 1);
+  // Bounds per block: B outputs plus an alignment gap; about B/2 inputs plus, per curve,
+  // K/2 + a gap; plus one window at the ends (see docs/architecture.md).
+  const std::uint64_t by_out = per_binding / (B + gap);
+  const std::uint64_t by_in = per_binding > load + pre
+                                  ? (per_binding - load - pre) / (B / 2 + support / 2 + 1 + gap)
+                                  : 0;
+  const std::uint64_t by_groups = std::uint64_t{limits.max_groups} * limits.local_size;
+  const std::uint64_t cap = std::min({by_out, by_in, by_groups});
+  if (cap < 2)
     throw CapacityError("the device limits leave no room for one dispatch of this mask", 0);
 
-  std::vector<MaskChunk> chunks;
-  MaskChunk current;
-  auto flush = [&] {
-    if (current.item_count == 0) return;
-    current.tail_first = current.in_first;
-    current.tail_count = current.in_count;
-    chunks.push_back(current);
-    current = MaskChunk{};
-  };
-  for (std::uint32_t c = 0; c + 1 < in.offsets.size(); ++c) {
-    const std::uint64_t n = in.offsets[c + 1] - in.offsets[c];
-    const std::uint64_t o = out.offsets[c + 1] - out.offsets[c];
-    if (current.item_count > 0 && (current.out_count + o > cap_out || current.in_count + n > cap_in))
-      flush();
-    if (o <= cap_out && n <= cap_in) {  // the whole curve joins the current dispatch
-      if (current.item_count == 0) {
-        current.item_first = c;
-        current.out_first = out.offsets[c];
-        current.in_first = in.offsets[c];
-      }
-      current.item_count++;
-      current.out_count += o;
-      current.in_count += n;
-      continue;
+  const std::uint64_t total = out.blocks.back();
+  for (std::uint64_t b0 = 0; b0 < total;) {
+    std::uint64_t b1 = std::min(total, b0 + cap);
+    // Never start a chunk at a curve's second block: a closed curve's first two blocks may both
+    // wrap to its end, and only the last curve of a chunk has a tail binding for that.
+    if (b1 < total && b1 - out.blocks[curve_of_block(out.blocks, b1)] == 1) --b1;
+    MaskChunk chunk;
+    chunk.block_first = static_cast<std::uint32_t>(b0);
+    chunk.block_count = static_cast<std::uint32_t>(b1 - b0);
+    chunk.groups_at = static_cast<std::uint32_t>(out.group_curves.size());
+    for (std::uint64_t g = b0; g < b1; g += limits.local_size)
+      out.group_curves.push_back(static_cast<std::uint32_t>(curve_of_block(out.blocks, g)));
+    const std::uint64_t c0 = curve_of_block(out.blocks, b0);
+    const std::uint64_t c1 = curve_of_block(out.blocks, b1 - 1);
+    out.group_curves.push_back(static_cast<std::uint32_t>(c1));  // the sentinel
+    const std::uint64_t q0 = b0 - out.blocks[c0];
+    const std::uint64_t q1 = b1 - 1 - out.blocks[c1];
+    const std::uint64_t n1 = in.count(c1);
+
+    chunk.out_first = out.starts[c0] + B * q0;
+    chunk.out_count = out.starts[c1] + std::min<std::uint64_t>(out.count(c1), B * (q1 + 1)) -
+                      chunk.out_first;
+    chunk.in_first = in.starts[c0] + (4 * q0 > pre ? 4 * q0 - pre : 0);
+    const std::uint64_t in_end = in.starts[c1] + std::min(n1, 4 * q1 + load - pre);
+    chunk.in_count = in_end - chunk.in_first;
+    const auto reach = static_cast<std::uint64_t>((support - 1) / 2);  // wrapped points needed
+    if (closed[c1] && out.blocks[c1] >= b0 && in_end < in.starts[c1] + n1 && reach > 0) {
+      chunk.tail_first = in.starts[c1] + n1 - reach;
+      chunk.tail_count = reach;
+    } else {
+      chunk.tail_first = chunk.in_first;
+      chunk.tail_count = chunk.in_count;
     }
-    // A curve too long for one dispatch: pieces of its outputs, each with the inputs it reads.
-    flush();
-    const bool is_closed = closed[c] != 0;
-    const std::int64_t shift = is_closed ? 0 : support - 2;
-    const std::uint64_t piece = std::min(cap_out, 2 * (cap_in - K - 2));
-    for (std::uint64_t i0 = 0; i0 < o; i0 += piece) {
-      const std::uint64_t i1 = std::min(o, i0 + piece);
-      const std::int64_t m0 = static_cast<std::int64_t>(i0) + shift;
-      const std::int64_t m1 = static_cast<std::int64_t>(i1) - 1 + shift;
-      // n from ceil((m0-K+1)/2) to floor(m1/2); floor division for negative m0-K+2.
-      const std::int64_t n_lo = static_cast<std::int64_t>(
-          std::floor(static_cast<double>(m0 - support + 2) / 2.0));
-      const std::int64_t n_hi = m1 / 2;
-      MaskChunk chunk;
-      chunk.item_first = c;
-      chunk.item_count = 1;
-      chunk.out_first = out.offsets[c] + i0;
-      chunk.out_count = i1 - i0;
-      const std::int64_t main_lo = std::max<std::int64_t>(n_lo, 0);
-      chunk.in_first = in.offsets[c] + static_cast<std::uint64_t>(main_lo);
-      chunk.in_count = static_cast<std::uint64_t>(n_hi - main_lo + 1);
-      if (n_lo < 0) {  // only a closed curve's first piece wraps to its last points
-        chunk.tail_first = in.offsets[c] + n + static_cast<std::uint64_t>(n_lo);
-        chunk.tail_count = static_cast<std::uint64_t>(-n_lo);
-      } else {
-        chunk.tail_first = chunk.in_first;
-        chunk.tail_count = chunk.in_count;
-      }
-      chunks.push_back(chunk);
-    }
+    if (chunk.in_count > per_binding || chunk.out_count > per_binding)
+      throw std::logic_error("mask chunk exceeds its binding");
+    out.chunks.push_back(chunk);
+    b0 = b1;
   }
-  flush();
-  return chunks;
 }
 
 }  // namespace
@@ -165,7 +162,8 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
   PlanLimits limits;
   limits.max_binding_bytes = device.max_storage_buffer_range;
   limits.max_groups = device.max_workgroup_count_x;
-  limits.binding_alignment = std::max<std::uint64_t>(device.min_storage_offset_alignment, 16);
+  // At least 32 bytes: the kernels index bindings as (d)vec4 arrays from their start.
+  limits.binding_alignment = std::max<std::uint64_t>(device.min_storage_offset_alignment, 32);
   limits.max_allocation = device.max_allocation_size ? device.max_allocation_size
                                                      : limits.max_allocation;
   limits.memory = device.device_memory;
@@ -179,15 +177,27 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
   return limits;
 }
 
+MaskWindow mask_window(int support, int dim) {
+  auto round_up_to = [](int v, int a) { return (v + a - 1) / a * a; };
+  MaskWindow w;
+  w.alignment = 4 / std::gcd(dim, 4);
+  w.pre = round_up_to((support - 1) / 2, w.alignment);
+  w.load = round_up_to(w.pre + (support + 5) / 2 + 1, w.alignment);
+  w.fast = support <= SUBDIV_MASK_MAX_FAST_SUPPORT;
+  return w;
+}
+
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
                    Precision precision, const PlanLimits& limits) {
   MaskPlan plan;
   plan.dim = batch.dim;
   plan.support = scheme.support();
+  plan.window = mask_window(plan.support, plan.dim);
   plan.scalar_bytes = precision == Precision::F32 ? 4 : 8;
   const std::size_t curves = batch.curve_count();
   plan.closed.assign(batch.closed.begin(), batch.closed.end());
   const std::uint64_t point_bytes = static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes;
+  const auto align = static_cast<std::uint64_t>(plan.window.alignment);
 
   std::vector<std::int64_t> sizes(curves);
   for (std::size_t c = 0; c < curves; ++c) {
@@ -215,28 +225,48 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
     lp.offsets.resize(curves + 1, 0);
-    std::uint64_t total = 0;
+    lp.starts.resize(curves, 0);
+    std::uint64_t total = 0, device = 0;
     for (std::size_t c = 0; c < curves; ++c) {
-      total += static_cast<std::uint64_t>(sizes[c]);
-      if (total * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
-        check_level_capacity(level, total, plan.dim, plan.scalar_bytes, limits);
+      const auto n = static_cast<std::uint64_t>(sizes[c]);
+      lp.starts[c] = static_cast<std::uint32_t>(device);
+      total += n;
+      device = round_up(device + n, align);
+      if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
+        check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
       lp.offsets[c + 1] = static_cast<std::uint32_t>(total);
     }
     lp.points = total;
-    check_level_capacity(level, total, plan.dim, plan.scalar_bytes, limits);
+    lp.device_points = device;
+    check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
+    if (level > 0) {
+      lp.blocks.resize(curves + 1, 0);
+      for (std::size_t c = 0; c < curves; ++c)
+        lp.blocks[c + 1] = lp.blocks[c] + (lp.count(c) + SUBDIV_MASK_BLOCK - 1) / SUBDIV_MASK_BLOCK;
+    }
     plan.levels.push_back(std::move(lp));
     if (level < levels)
       for (std::size_t c = 0; c < curves; ++c)
         sizes[c] = next_size(sizes[c], plan.support, batch.closed[c] != 0);
   }
-  for (int level = 1; level <= levels; ++level)
-    plan.levels[level].chunks = mask_chunks(plan.levels[level - 1], plan.levels[level],
-                                            plan.closed, plan.support, point_bytes, limits);
 
-  std::uint64_t bytes = round_up(plan.support * plan.scalar_bytes, 256) +
-                        round_up(curves * 4 + 4, 256);
-  for (const MaskLevelPlan& lp : plan.levels)
-    bytes += round_up(lp.points * point_bytes, 256) + round_up(lp.offsets.size() * 4, 256);
+  const std::uint64_t mask_entries = plan.support * plan.scalar_bytes / 4;
+  std::uint64_t bytes = 0;
+  for (int level = 1; level <= levels; ++level) {
+    MaskLevelPlan& lp = plan.levels[level];
+    mask_chunks(plan.levels[level - 1], lp, plan.closed, plan.support, plan.window, point_bytes,
+                limits);
+    const std::uint64_t entries =
+        6 * curves + 1 + lp.group_curves.size() + mask_entries;  // see backend.cpp
+    plan.table_entries = std::max(plan.table_entries, entries);
+    bytes += round_up(entries * 4, 256);
+  }
+  if (plan.table_entries * 4 > limits.max_binding_bytes)
+    throw CapacityError("the batch's curve table needs " + format_bytes(plan.table_entries * 4) +
+                            " in one binding; the device binds at most " +
+                            format_bytes(limits.max_binding_bytes),
+                        plan.table_entries * 4);
+  for (const MaskLevelPlan& lp : plan.levels) bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;
   check_total(bytes, limits);
   return plan;

@@ -33,26 +33,48 @@ struct PlanLimits {
 // Parses "512M", "4G", "1048576" (K, M, G are powers of 1024); throws InputError naming `what`.
 std::uint64_t parse_size(const std::string& text, const std::string& what);
 
-// One dispatch of a mask level. Point indices are global within their level.
+// The shape of the mask kernel's work (shaders/mask_level.comp): each invocation makes one
+// block of SUBDIV_MASK_BLOCK (8) outputs of one curve from a window of input points that starts
+// `pre` points before i0/2 and holds `load` points. Curves start at device positions that are
+// multiples of `alignment` points, so that windows and blocks are whole vec4s.
+struct MaskWindow {
+  int alignment = 1;  // 4 / gcd(dim, 4) points
+  int pre = 0;        // ceil((K-1)/2) rounded up to the alignment: the closed wrap's reach
+  int load = 0;       // pre + (K+5)/2 + 1 rounded up to the alignment
+  bool fast = true;   // K <= SUBDIV_MASK_MAX_FAST_SUPPORT
+};
+MaskWindow mask_window(int support, int dim);
+
+// One dispatch of a mask level: a run of output blocks. Point indices are device positions.
 struct MaskChunk {
-  std::uint32_t item_first = 0, item_count = 0;  // curves touched
-  std::uint64_t out_first = 0, out_count = 0;    // output points written
-  std::uint64_t in_first = 0, in_count = 0;      // input points of the main input binding
+  std::uint32_t block_first = 0, block_count = 0;
+  std::uint32_t groups_at = 0;  // this chunk's entries in MaskLevelPlan::group_curves
+  std::uint64_t in_first = 0, in_count = 0;      // input points of the main binding
   std::uint64_t tail_first = 0, tail_count = 0;  // input points of the tail binding (closed wrap)
+  std::uint64_t out_first = 0, out_count = 0;    // output points the chunk writes
 };
 
 struct MaskLevelPlan {
-  std::vector<std::uint32_t> offsets;  // curve c is points offsets[c] .. offsets[c+1]-1
-  std::uint64_t points = 0;
-  std::vector<MaskChunk> chunks;  // the dispatches that make this level (none for level 0)
+  std::vector<std::uint32_t> offsets;  // the result's layout: curve c is offsets[c] .. offsets[c+1]-1
+  std::vector<std::uint32_t> starts;   // the device layout: curve c begins at point starts[c]
+  std::uint64_t points = 0;            // logical points (the result)
+  std::uint64_t device_points = 0;     // with the alignment gaps between curves
+  // How this level is made from the previous one (all empty for level 0):
+  std::vector<std::uint32_t> blocks;        // curve c's output blocks: blocks[c] .. blocks[c+1]-1
+  std::vector<std::uint32_t> group_curves;  // per dispatch group its first curve, + a sentinel per chunk
+  std::vector<MaskChunk> chunks;
+
+  std::uint32_t count(std::size_t c) const { return offsets[c + 1] - offsets[c]; }
 };
 
 struct MaskPlan {
   int dim = 2;
   int support = 0;
+  MaskWindow window;
   std::size_t scalar_bytes = 4;
   std::vector<MaskLevelPlan> levels;  // levels[0] is the input
   std::vector<std::uint32_t> closed;  // one flag per curve
+  std::uint64_t table_entries = 0;    // the largest level table, in uints (see backend.cpp)
   std::uint64_t device_bytes = 0;     // everything the job allocates on the device
 };
 

@@ -116,11 +116,11 @@ class Refiner::Impl {
     check(scheme, curves, options);
     need_vulkan();
     check_precision(options.precision);
-    const MaskPlan plan = plan_mask(scheme, curves, options.levels, options.precision,
-                                    device_limits(*vulkan_, options));
+    auto plan = std::make_shared<const MaskPlan>(plan_mask(
+        scheme, curves, options.levels, options.precision, device_limits(*vulkan_, options)));
     auto impl = std::make_unique<PreparedJob::Impl>();
-    impl->job = vulkan_->prepare(plan, scheme, curves, options.all_levels);
-    impl->device_bytes = plan.device_bytes;
+    impl->device_bytes = plan->device_bytes;
+    impl->job = vulkan_->prepare(std::move(plan), scheme, curves, options.all_levels);
     return PreparedJob(std::move(impl));
   }
 

@@ -29,8 +29,8 @@ class DeviceJob {
 
   struct Output {
     std::size_t buffer = 0;
-    std::uint64_t scalars = 0;
-    std::vector<std::size_t> offsets;  // curves only
+    const MaskLevelPlan* curves = nullptr;  // the level's layouts (mask jobs)
+    std::uint64_t scalars = 0;              // IFS jobs
   };
   StagedBuffers buffers_;
   std::unique_ptr<RecordedJob> recorded_;
@@ -39,6 +39,7 @@ class DeviceJob {
   int dim_ = 2;
   int tuple_size_ = 0;
   std::vector<std::uint8_t> closed_;
+  std::shared_ptr<const MaskPlan> mask_plan_;  // keeps the layouts that outputs_ point into
 };
 
 class VulkanBackend {
@@ -47,7 +48,7 @@ class VulkanBackend {
 
   // The limits plans for this device are made with (environment overrides applied).
   PlanLimits limits() const;
-  std::unique_ptr<DeviceJob> prepare(const MaskPlan& plan, const MaskScheme& scheme,
+  std::unique_ptr<DeviceJob> prepare(std::shared_ptr<const MaskPlan> plan, const MaskScheme& scheme,
                                      const CurveBatch& input, bool all_levels);
   std::unique_ptr<DeviceJob> prepare(const IfsPlan& plan, const IfsScheme& scheme,
                                      const PieceBatch& input, bool all_levels);
