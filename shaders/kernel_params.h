@@ -12,30 +12,30 @@ using uint = std::uint32_t;
 #endif
 
 // Outputs per invocation of the mask kernel: one block of consecutive outputs of one curve.
-#define SUBDIV_MASK_BLOCK 8
+#define SUBDIV_MASK_BLOCK 16
 // Masks up to this length get the unrolled fast path (coefficients as specialization constants).
 #define SUBDIV_MASK_MAX_FAST_SUPPORT 16
 
-// One dispatch of a mask level over a run of output blocks of a batch of curves. Point indices
-// are device positions in their level buffer (curves start at aligned positions); *_base fields
-// give the element at which each binding starts, since bindings begin at aligned offsets. The
-// level's table (one uint buffer) holds, at the *_at entries: per curve (start, count) of the
-// input and of the output level, the block offsets (C+1), the closed flags, each dispatch
-// group's first curve, and the mask's bits.
+// One dispatch of a mask level over a run of output blocks of a batch of curves (see
+// engine/src/plan.hpp, MaskWindow, for the layout). Positions index the level buffers; *_base
+// give the scalar at which each binding starts, since bindings begin at aligned offsets. The
+// level's table (one uint buffer) holds at curves_at, per curve, (input point 0's position,
+// output m = 0's position, m0 of block 0 as a signed int, first block), then each dispatch
+// group's first curve (at groups_at), then the mask's bits (at mask_at).
 struct MaskLevelParams {
-  uint block_first;    // first output block of this dispatch (index within the level)
-  uint block_count;    // blocks, one per invocation
-  uint groups_at;      // table entry of this dispatch's first group's first curve
-  uint in_first;       // first input point held by the main input binding
-  uint in_count;       // input points held by it
-  uint in_base;        // scalar index at which the main input binding starts
-  uint tail_base;      // scalar index at which the tail input binding starts (closed wrap)
-  uint out_base;       // scalar index at which the output binding starts
-  uint in_curves_at;   // table entry of the input level's (start, count) pairs
-  uint out_curves_at;  // table entry of the output level's (start, count) pairs
-  uint blocks_at;      // table entry of the block offsets
-  uint flags_at;       // table entry of the closed flags
-  uint mask_at;        // table entry of the mask (float bits, or double as two uints)
+  uint block_first;  // first output block of this dispatch (index within the level)
+  uint block_count;  // blocks, one per invocation
+  uint in_base;      // scalar index at which the input binding starts
+  uint out_base;     // scalar index at which the output binding starts
+  uint curves_at;    // table entry of the per-curve records
+  uint groups_at;    // table entry of this dispatch's first group's first curve
+  uint mask_at;      // table entry of the mask (float bits, or a double as two uints)
+  // The record of the dispatch's curve when it works on a single one (long curves): then no
+  // invocation reads the table (the pipeline is specialised with BATCH = false).
+  uint curve_in_start;
+  uint curve_out_origin;
+  uint curve_block_base;  // a signed int
+  uint curve_first_block;
 };
 
 // One dispatch of an IFS level: every invocation computes one distinct new point (row q of

@@ -25,6 +25,7 @@ std::vector<MaskCase> mask_cases() {
   cases.push_back({MaskScheme::bspline(3), 4, 10});
   cases.push_back({MaskScheme::bspline(2), 3, 0});
   cases.push_back({MaskScheme::from_coefficients({1, 2, 2, 2, 1}, 4, "custom"), 2, 4});
+  cases.push_back({MaskScheme::bspline(17), 3, 3});  // K = 19: the generic, not unrolled path
   return cases;
 }
 

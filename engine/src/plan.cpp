@@ -76,64 +76,86 @@ std::uint64_t curve_of_block(const std::vector<std::uint32_t>& blocks, std::uint
       blocks.begin() - 1);
 }
 
-// Cuts the making of `out` from `in` into dispatches of whole blocks (see MaskChunk), each
-// within the binding range and the group-count limit, and fills out.group_curves.
+// Where the blocks of one curve read and write (positions in the level buffers).
+struct BlockGeometry {
+  std::int64_t in_start, out_origin, base;  // input point 0, output m = 0, m0 of block 0
+  int pre, load;
+  std::int64_t window(std::uint64_t q) const {  // first input position of block q's window
+    return in_start + (base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q)) / 2 - pre;
+  }
+  std::int64_t output(std::uint64_t q) const {  // first output position of block q
+    return out_origin + base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q);
+  }
+};
+
+BlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, std::size_t c,
+                       bool closed, int support, const MaskWindow& w) {
+  const std::int64_t shift = closed ? 0 : support - 2;
+  return {in.starts[c], out.starts[c] - shift, out.block_base[c], w.pre, w.load};
+}
+
+// Cuts the making of `out` from `in` into dispatches of whole blocks, each as long as the
+// binding range and the group-count limit allow, and fills out.group_curves.
 void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
                  const std::vector<std::uint32_t>& closed, int support, const MaskWindow& w,
                  std::uint64_t point_bytes, const PlanLimits& limits) {
-  constexpr std::uint64_t B = SUBDIV_MASK_BLOCK;
-  const std::uint64_t per_binding = points_per_binding(limits, point_bytes);
-  const auto pre = static_cast<std::uint64_t>(w.pre);
-  const auto load = static_cast<std::uint64_t>(w.load);
-  const auto gap = static_cast<std::uint64_t>(w.alignment - 1);
-  // Bounds per block: B outputs plus an alignment gap; about B/2 inputs plus, per curve,
-  // K/2 + a gap; plus one window at the ends (see docs/architecture.md).
-  const std::uint64_t by_out = per_binding / (B + gap);
-  const std::uint64_t by_in = per_binding > load + pre
-                                  ? (per_binding - load - pre) / (B / 2 + support / 2 + 1 + gap)
-                                  : 0;
-  const std::uint64_t by_groups = std::uint64_t{limits.max_groups} * limits.local_size;
-  const std::uint64_t cap = std::min({by_out, by_in, by_groups});
-  if (cap < 2)
-    throw CapacityError("the device limits leave no room for one dispatch of this mask", 0);
+  constexpr std::int64_t B = SUBDIV_MASK_BLOCK;
+  const auto per_binding = static_cast<std::int64_t>(points_per_binding(limits, point_bytes));
+  const std::uint64_t max_blocks = std::uint64_t{limits.max_groups} * limits.local_size;
+  const std::size_t curves = closed.size();
 
-  const std::uint64_t total = out.blocks.back();
-  for (std::uint64_t b0 = 0; b0 < total;) {
-    std::uint64_t b1 = std::min(total, b0 + cap);
-    // Never start a chunk at a curve's second block: a closed curve's first two blocks may both
-    // wrap to its end, and only the last curve of a chunk has a tail binding for that.
-    if (b1 < total && b1 - out.blocks[curve_of_block(out.blocks, b1)] == 1) --b1;
+  std::size_t c = 0;
+  std::uint64_t q = 0;  // the next block to place: block q of curve c
+  while (c < curves) {
     MaskChunk chunk;
-    chunk.block_first = static_cast<std::uint32_t>(b0);
-    chunk.block_count = static_cast<std::uint32_t>(b1 - b0);
-    chunk.groups_at = static_cast<std::uint32_t>(out.group_curves.size());
-    for (std::uint64_t g = b0; g < b1; g += limits.local_size)
-      out.group_curves.push_back(static_cast<std::uint32_t>(curve_of_block(out.blocks, g)));
-    const std::uint64_t c0 = curve_of_block(out.blocks, b0);
-    const std::uint64_t c1 = curve_of_block(out.blocks, b1 - 1);
-    out.group_curves.push_back(static_cast<std::uint32_t>(c1));  // the sentinel
-    const std::uint64_t q0 = b0 - out.blocks[c0];
-    const std::uint64_t q1 = b1 - 1 - out.blocks[c1];
-    const std::uint64_t n1 = in.count(c1);
-
-    chunk.out_first = out.starts[c0] + B * q0;
-    chunk.out_count = out.starts[c1] + std::min<std::uint64_t>(out.count(c1), B * (q1 + 1)) -
-                      chunk.out_first;
-    chunk.in_first = in.starts[c0] + (4 * q0 > pre ? 4 * q0 - pre : 0);
-    const std::uint64_t in_end = in.starts[c1] + std::min(n1, 4 * q1 + load - pre);
-    chunk.in_count = in_end - chunk.in_first;
-    const auto reach = static_cast<std::uint64_t>((support - 1) / 2);  // wrapped points needed
-    if (closed[c1] && out.blocks[c1] >= b0 && in_end < in.starts[c1] + n1 && reach > 0) {
-      chunk.tail_first = in.starts[c1] + n1 - reach;
-      chunk.tail_count = reach;
-    } else {
-      chunk.tail_first = chunk.in_first;
-      chunk.tail_count = chunk.in_count;
+    chunk.block_first = out.blocks[c] + static_cast<std::uint32_t>(q);
+    const BlockGeometry first = geometry(in, out, c, closed[c] != 0, support, w);
+    const std::int64_t in_first = first.window(q), out_first = first.output(q);
+    std::uint64_t blocks = 0;
+    // Whole curves while they fit, then as many blocks of the next curve as fit.
+    while (c < curves) {
+      const BlockGeometry g = geometry(in, out, c, closed[c] != 0, support, w);
+      const std::uint64_t n = out.blocks[c + 1] - out.blocks[c];
+      // The last block q_end - 1 fits if its window and its outputs stay within one binding.
+      auto fits = [&](std::uint64_t q_end) {
+        return g.window(q_end - 1) + w.load - in_first <= per_binding &&
+               g.output(q_end - 1) + B - out_first <= per_binding &&
+               blocks + (q_end - q) <= max_blocks;
+      };
+      if (fits(n)) {
+        blocks += n - q;
+        ++c;
+        q = 0;
+        continue;
+      }
+      std::uint64_t lo = q, hi = n;  // largest q_end in (q, n) that fits, by bisection
+      while (hi - lo > 1) {
+        const std::uint64_t mid = (lo + hi) / 2;
+        (fits(mid) ? lo : hi) = mid;
+      }
+      if (lo > q) {
+        blocks += lo - q;
+        q = lo;
+      }
+      break;
     }
-    if (chunk.in_count > per_binding || chunk.out_count > per_binding)
-      throw std::logic_error("mask chunk exceeds its binding");
+    if (blocks == 0)
+      throw CapacityError("the device limits leave no room for one dispatch of this mask", 0);
+    chunk.block_count = static_cast<std::uint32_t>(blocks);
+    // The chunk's last block and its extents.
+    const std::uint64_t last = chunk.block_first + blocks - 1;
+    const std::uint64_t c_last = curve_of_block(out.blocks, last);
+    const BlockGeometry g = geometry(in, out, c_last, closed[c_last] != 0, support, w);
+    const std::uint64_t q_last = last - out.blocks[c_last];
+    chunk.in_first = static_cast<std::uint64_t>(in_first);
+    chunk.in_count = static_cast<std::uint64_t>(g.window(q_last) + w.load - in_first);
+    chunk.out_first = static_cast<std::uint64_t>(out_first);
+    chunk.out_count = static_cast<std::uint64_t>(g.output(q_last) + B - out_first);
+    chunk.groups_at = static_cast<std::uint32_t>(out.group_curves.size());
+    for (std::uint64_t b = chunk.block_first; b <= last; b += limits.local_size)
+      out.group_curves.push_back(static_cast<std::uint32_t>(curve_of_block(out.blocks, b)));
+    out.group_curves.push_back(static_cast<std::uint32_t>(c_last));  // the sentinel
     out.chunks.push_back(chunk);
-    b0 = b1;
   }
 }
 
@@ -180,9 +202,16 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
 MaskWindow mask_window(int support, int dim) {
   auto round_up_to = [](int v, int a) { return (v + a - 1) / a * a; };
   MaskWindow w;
-  w.alignment = 4 / std::gcd(dim, 4);
-  w.pre = round_up_to((support - 1) / 2, w.alignment);
-  w.load = round_up_to(w.pre + (support + 5) / 2 + 1, w.alignment);
+  const int A = 4 / std::gcd(dim, 4);
+  w.alignment = A;
+  w.pre = round_up_to((support - 1) / 2, A);
+  w.load = round_up_to(w.pre + SUBDIV_MASK_BLOCK / 2, A);
+  // Windows reach pre points before a curve's first block and load - pre past its last: the
+  // ghosts cover both with the overhang of a last block that rounds up to 8 (MATH in plan.cpp).
+  w.ghost = round_up_to(std::max(2 * w.pre, 2 * (w.load - w.pre) + SUBDIV_MASK_BLOCK), 8);
+  const int t = support > 2 ? (support - 2 + 2 * A - 1) / (2 * A) : 0;
+  w.open_base = 2 * (support - 2) - 2 * A * t;
+  w.open_offset = ((-(support - 2)) % A + A) % A;
   w.fast = support <= SUBDIV_MASK_MAX_FAST_SUPPORT;
   return w;
 }
@@ -197,7 +226,6 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   const std::size_t curves = batch.curve_count();
   plan.closed.assign(batch.closed.begin(), batch.closed.end());
   const std::uint64_t point_bytes = static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes;
-  const auto align = static_cast<std::uint64_t>(plan.window.alignment);
 
   std::vector<std::int64_t> sizes(curves);
   for (std::size_t c = 0; c < curves; ++c) {
@@ -222,16 +250,21 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     }
     check_total_estimate(total * static_cast<double>(point_bytes), limits);
   }
+  const MaskWindow& w = plan.window;
+  const auto ghost = static_cast<std::uint64_t>(w.ghost);
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
     lp.offsets.resize(curves + 1, 0);
     lp.starts.resize(curves, 0);
     std::uint64_t total = 0, device = 0;
     for (std::size_t c = 0; c < curves; ++c) {
+      // The slot: ghosts, the data (an open curve's shifted by open_offset), ghosts + 8.
       const auto n = static_cast<std::uint64_t>(sizes[c]);
-      lp.starts[c] = static_cast<std::uint32_t>(device);
+      const std::uint64_t data =
+          device + ghost + (batch.closed[c] ? 0 : static_cast<std::uint64_t>(w.open_offset));
+      lp.starts[c] = static_cast<std::uint32_t>(data);
       total += n;
-      device = round_up(device + n, align);
+      device = round_up(data + n + ghost + SUBDIV_MASK_BLOCK, SUBDIV_MASK_BLOCK);
       if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
         check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
       lp.offsets[c + 1] = static_cast<std::uint32_t>(total);
@@ -240,9 +273,18 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     lp.device_points = device;
     check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
     if (level > 0) {
+      // Closed curves: blocks over m = -G .. O+G-1 (the ghosts are outputs too). Open curves:
+      // blocks from m0 = open_base over the valid outputs m = K-2 .. K-3+O.
+      lp.block_base.resize(curves);
       lp.blocks.resize(curves + 1, 0);
-      for (std::size_t c = 0; c < curves; ++c)
-        lp.blocks[c + 1] = lp.blocks[c] + (lp.count(c) + SUBDIV_MASK_BLOCK - 1) / SUBDIV_MASK_BLOCK;
+      for (std::size_t c = 0; c < curves; ++c) {
+        const std::int64_t o = lp.count(c);
+        const std::int64_t base = batch.closed[c] ? -w.ghost : w.open_base;
+        const std::int64_t end = batch.closed[c] ? o + w.ghost : o + plan.support - 2;
+        lp.block_base[c] = static_cast<std::int32_t>(base);
+        lp.blocks[c + 1] = lp.blocks[c] + static_cast<std::uint32_t>(
+                                              (end - base + SUBDIV_MASK_BLOCK - 1) / SUBDIV_MASK_BLOCK);
+      }
     }
     plan.levels.push_back(std::move(lp));
     if (level < levels)
@@ -256,8 +298,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     MaskLevelPlan& lp = plan.levels[level];
     mask_chunks(plan.levels[level - 1], lp, plan.closed, plan.support, plan.window, point_bytes,
                 limits);
-    const std::uint64_t entries =
-        6 * curves + 1 + lp.group_curves.size() + mask_entries;  // see backend.cpp
+    const std::uint64_t entries = 4 * curves + lp.group_curves.size() + mask_entries;  // backend.cpp
     plan.table_entries = std::max(plan.table_entries, entries);
     bytes += round_up(entries * 4, 256);
   }

@@ -33,33 +33,39 @@ struct PlanLimits {
 // Parses "512M", "4G", "1048576" (K, M, G are powers of 1024); throws InputError naming `what`.
 std::uint64_t parse_size(const std::string& text, const std::string& what);
 
-// The shape of the mask kernel's work (shaders/mask_level.comp): each invocation makes one
-// block of SUBDIV_MASK_BLOCK (8) outputs of one curve from a window of input points that starts
-// `pre` points before i0/2 and holds `load` points. Curves start at device positions that are
-// multiples of `alignment` points, so that windows and blocks are whole vec4s.
+// The shape of the mask kernel's work (shaders/mask_level.comp). Each invocation makes one
+// block of SUBDIV_MASK_BLOCK (8) consecutive outputs m0 .. m0+7 (m0 even) of one curve from a
+// window of `load` input points starting at m0/2 - pre, loaded as whole vec4s. So that every
+// block is alike, each curve of a level lies in a slot with `ghost` points before its data and
+// ghost + 8 after: a closed curve's ghosts hold its wrapped points (the kernel computes them as
+// more outputs of the periodic curve), an open curve's are slack that no valid output reads.
+// Curve data starts at positions that keep every window and block vec4-aligned.
 struct MaskWindow {
-  int alignment = 1;  // 4 / gcd(dim, 4) points
-  int pre = 0;        // ceil((K-1)/2) rounded up to the alignment: the closed wrap's reach
-  int load = 0;       // pre + (K+5)/2 + 1 rounded up to the alignment
-  bool fast = true;   // K <= SUBDIV_MASK_MAX_FAST_SUPPORT
+  int alignment = 1;   // A = 4 / gcd(dim, 4): points per vec4-aligned step
+  int pre = 0;         // (K-1)/2 rounded up to A
+  int load = 0;        // pre + 4 rounded up to A
+  int ghost = 8;       // G, a multiple of 8
+  int open_base = 0;   // m0 of an open curve's block 0: 2(K-2) - 2A*ceil((K-2)/2A), even, <= K-2
+  int open_offset = 0; // an open curve's data starts this far (mod A) past an aligned slot: -(K-2) mod A
+  bool fast = true;    // K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
 };
 MaskWindow mask_window(int support, int dim);
 
-// One dispatch of a mask level: a run of output blocks. Point indices are device positions.
+// One dispatch of a mask level: a run of output blocks. Positions index the level buffers.
 struct MaskChunk {
   std::uint32_t block_first = 0, block_count = 0;
   std::uint32_t groups_at = 0;  // this chunk's entries in MaskLevelPlan::group_curves
-  std::uint64_t in_first = 0, in_count = 0;      // input points of the main binding
-  std::uint64_t tail_first = 0, tail_count = 0;  // input points of the tail binding (closed wrap)
-  std::uint64_t out_first = 0, out_count = 0;    // output points the chunk writes
+  std::uint64_t in_first = 0, in_count = 0;    // input positions the chunk reads
+  std::uint64_t out_first = 0, out_count = 0;  // output positions it writes
 };
 
 struct MaskLevelPlan {
   std::vector<std::uint32_t> offsets;  // the result's layout: curve c is offsets[c] .. offsets[c+1]-1
-  std::vector<std::uint32_t> starts;   // the device layout: curve c begins at point starts[c]
+  std::vector<std::uint32_t> starts;   // the device layout: curve c's point 0 is at position starts[c]
   std::uint64_t points = 0;            // logical points (the result)
-  std::uint64_t device_points = 0;     // with the alignment gaps between curves
+  std::uint64_t device_points = 0;     // positions in the level buffer, slots and ghosts included
   // How this level is made from the previous one (all empty for level 0):
+  std::vector<std::int32_t> block_base;     // per curve, m0 of its block 0 (-G closed, open_base open)
   std::vector<std::uint32_t> blocks;        // curve c's output blocks: blocks[c] .. blocks[c+1]-1
   std::vector<std::uint32_t> group_curves;  // per dispatch group its first curve, + a sentinel per chunk
   std::vector<MaskChunk> chunks;

@@ -1,6 +1,7 @@
 #include "vulkan/backend.hpp"
 
 #include <cstddef>
+#include <algorithm>
 #include <cstring>
 
 #include "kernel_params.h"
@@ -8,9 +9,9 @@
 namespace subdiv::vk {
 
 // The parameter structs are shared with GLSL (shaders/kernel_params.h): pin their layout.
-static_assert(sizeof(gpu::MaskLevelParams) == 13 * 4 && alignof(gpu::MaskLevelParams) == 4);
-static_assert(offsetof(gpu::MaskLevelParams, in_base) == 5 * 4);
-static_assert(offsetof(gpu::MaskLevelParams, mask_at) == 12 * 4);
+static_assert(sizeof(gpu::MaskLevelParams) == 11 * 4 && alignof(gpu::MaskLevelParams) == 4);
+static_assert(offsetof(gpu::MaskLevelParams, in_base) == 2 * 4);
+static_assert(offsetof(gpu::MaskLevelParams, curve_first_block) == 10 * 4);
 static_assert(sizeof(gpu::IfsLevelParams) == 8 * 4);
 static_assert(offsetof(gpu::IfsLevelParams, row_count) == 7 * 4);
 static_assert(sizeof(gpu::MaskLevelParams) <= 128, "Vulkan guarantees 128 bytes of push constants");
@@ -81,34 +82,33 @@ const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindi
   return it->second;
 }
 
-// The table of one mask level (see MaskLevelParams): (start, count) of every curve in the input
-// and output levels, the block offsets, the closed flags, the chunks' group curves, the mask.
+// The table of one mask level (see MaskLevelParams): per curve (input point 0, output m = 0,
+// m0 of block 0, first block), each chunk's group curves, the mask's bits.
 struct MaskTable {
   std::vector<std::uint32_t> entries;
-  std::uint32_t in_curves_at = 0, out_curves_at = 0, blocks_at = 0, flags_at = 0, groups_at = 0,
-                mask_at = 0;
+  std::uint32_t curves_at = 0, groups_at = 0, mask_at = 0;
+
+  std::uint32_t record(std::size_t c, int field) const { return entries[curves_at + 4 * c + field]; }
 };
 
-MaskTable mask_table(const MaskLevelPlan& in, const MaskLevelPlan& out,
-                     const std::vector<std::uint32_t>& closed, const MaskScheme& scheme,
-                     std::size_t scalar_bytes) {
+MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) {
+  const MaskLevelPlan& in = plan.levels[level - 1];
+  const MaskLevelPlan& out = plan.levels[level];
   MaskTable t;
   auto& e = t.entries;
-  auto here = [&] { return static_cast<std::uint32_t>(e.size()); };
-  t.in_curves_at = here();
-  for (std::size_t c = 0; c < closed.size(); ++c) e.insert(e.end(), {in.starts[c], in.count(c)});
-  t.out_curves_at = here();
-  for (std::size_t c = 0; c < closed.size(); ++c) e.insert(e.end(), {out.starts[c], out.count(c)});
-  t.blocks_at = here();
-  e.insert(e.end(), out.blocks.begin(), out.blocks.end());
-  t.flags_at = here();
-  e.insert(e.end(), closed.begin(), closed.end());
-  t.groups_at = here();
+  t.curves_at = 0;
+  for (std::size_t c = 0; c < plan.closed.size(); ++c) {
+    const std::int64_t shift = plan.closed[c] ? 0 : plan.support - 2;
+    // Positions may be "negative" before adding m: stored as uints, they wrap back on use.
+    e.insert(e.end(), {in.starts[c], static_cast<std::uint32_t>(out.starts[c] - shift),
+                       static_cast<std::uint32_t>(out.block_base[c]), out.blocks[c]});
+  }
+  t.groups_at = static_cast<std::uint32_t>(e.size());
   e.insert(e.end(), out.group_curves.begin(), out.group_curves.end());
-  t.mask_at = here();
+  t.mask_at = static_cast<std::uint32_t>(e.size());
   for (double s : scheme.coefficients) {
     std::uint32_t bits[2];
-    if (scalar_bytes == 8) {
+    if (plan.scalar_bytes == 8) {
       std::memcpy(bits, &s, 8);
       e.insert(e.end(), {bits[0], bits[1]});
     } else {
@@ -120,11 +120,12 @@ MaskTable mask_table(const MaskLevelPlan& in, const MaskLevelPlan& out,
   return t;
 }
 
-// The fast path's specialization: dimension, mask length, window, and the mask itself.
-Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& scheme) {
+// The kernel's specialization: dimension, mask length, window, batch or single curve, mask.
+Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& scheme, bool batch) {
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.support).set(3, plan.window.pre).set(4, plan.window.load);
-  spec.set(5, static_cast<std::uint32_t>(plan.window.fast));  // a bool constant is 32 bits
+  spec.set(5, static_cast<std::uint32_t>(plan.window.fast));  // bool constants are 32 bits
+  spec.set(6, static_cast<std::uint32_t>(batch));
   for (int i = 0; i < std::min(plan.support, SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
     const double s = scheme.coefficients[static_cast<std::size_t>(i)];
     if (plan.scalar_bytes == 8)
@@ -135,15 +136,26 @@ Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& schem
   return spec;
 }
 
-// Copies each curve between the logical layout (offsets) and the device layout (starts).
-void store_curves(void* target, const CurveBatch& input, const MaskLevelPlan& level,
-                  std::size_t scalar_bytes) {
+// Level 0 in the device layout: every curve at its start, a closed curve's ghosts holding its
+// wrapped points (a_{n mod N} for n in -G .. N+G+7), an open curve's slack zero.
+void store_input(void* target, const CurveBatch& input, const MaskPlan& plan) {
   const auto dim = static_cast<std::size_t>(input.dim);
+  const std::int64_t ghost = plan.window.ghost;
+  const MaskLevelPlan& level = plan.levels[0];
+  std::vector<double> slot;
   for (std::size_t c = 0; c < input.curve_count(); ++c) {
-    const std::vector<double> coords(input.coords.begin() + input.offsets[c] * dim,
-                                     input.coords.begin() + input.offsets[c + 1] * dim);
-    store(static_cast<std::byte*>(target) + level.starts[c] * dim * scalar_bytes, coords,
-          scalar_bytes);
+    const auto n = static_cast<std::int64_t>(input.curve_size(c));
+    const std::int64_t after = ghost + SUBDIV_MASK_BLOCK;
+    slot.assign(static_cast<std::size_t>(ghost + n + after) * dim, 0.0);
+    for (std::int64_t i = -ghost; i < n + after; ++i) {
+      if (!input.closed[c] && (i < 0 || i >= n)) continue;
+      const std::int64_t src = ((i % n) + n) % n;
+      for (std::size_t d = 0; d < dim; ++d)
+        slot[static_cast<std::size_t>(i + ghost) * dim + d] =
+            input.coords[(input.offsets[c] + static_cast<std::size_t>(src)) * dim + d];
+    }
+    store(static_cast<std::byte*>(target) + (level.starts[c] - ghost) * dim * plan.scalar_bytes,
+          slot, plan.scalar_bytes);
   }
 }
 
@@ -152,8 +164,11 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
                                                   const CurveBatch& input, bool all_levels) {
   const MaskPlan& plan = *shared_plan;
   const PlanLimits lim = limits();
-  const Kernel& k = kernel(variant("mask_level", plan.scalar_bytes), 4,
-                           sizeof(gpu::MaskLevelParams), mask_specialization(plan, scheme));
+  const std::string name = variant("mask_level", plan.scalar_bytes);
+  const Kernel& batch_kernel = kernel(name, 3, sizeof(gpu::MaskLevelParams),
+                                      mask_specialization(plan, scheme, true));
+  const Kernel& single_kernel = kernel(name, 3, sizeof(gpu::MaskLevelParams),
+                                       mask_specialization(plan, scheme, false));
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const int last = static_cast<int>(plan.levels.size()) - 1;
@@ -166,7 +181,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
     const bool returned = l == last || all_levels;
     points.push_back(buffers.add(plan.levels[l].device_points * dim * S, l == 0, returned));
     if (l > 0) {
-      table_data[l] = mask_table(plan.levels[l - 1], plan.levels[l], plan.closed, scheme, S);
+      table_data[l] = mask_table(plan, l, scheme);
       tables.push_back(buffers.add(table_data[l].entries.size() * 4, true, false));
     } else {
       tables.push_back(0);
@@ -175,7 +190,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   }
   buffers.allocate();
 
-  store_curves(buffers.host_pointer(points[0]), input, plan.levels[0], S);
+  store_input(buffers.host_pointer(points[0]), input, plan);
   for (int l = 1; l <= last; ++l) store_u32(buffers.host_pointer(tables[l]), table_data[l].entries);
 
   const BufferSet& set = buffers.set();
@@ -184,34 +199,38 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
     const MaskTable& t = table_data[l];
+    const MaskLevelPlan& lp = plan.levels[l];
     std::vector<Dispatch> level;
-    for (const MaskChunk& c : plan.levels[l].chunks) {
+    for (const MaskChunk& c : lp.chunks) {
       gpu::MaskLevelParams p{};
       Dispatch d;
       d.bindings = {
           bind_elements(set, points[l - 1], c.in_first * dim, c.in_count * dim, S, align, &p.in_base),
-          bind_elements(set, points[l - 1], c.tail_first * dim, c.tail_count * dim, S, align,
-                        &p.tail_base),
           bind_elements(set, points[l], c.out_first * dim, c.out_count * dim, S, align, &p.out_base),
           bind_elements(set, tables[l], 0, t.entries.size(), 4, align, &table_base),
       };
       p.block_first = c.block_first;
       p.block_count = c.block_count;
+      p.curves_at = t.curves_at;
       p.groups_at = t.groups_at + c.groups_at;
-      p.in_first = static_cast<std::uint32_t>(c.in_first);
-      p.in_count = static_cast<std::uint32_t>(c.in_count);
-      p.in_curves_at = t.in_curves_at;
-      p.out_curves_at = t.out_curves_at;
-      p.blocks_at = t.blocks_at;
-      p.flags_at = t.flags_at;
       p.mask_at = t.mask_at;
+      // A dispatch within one curve reads its record from push constants, not the table.
+      const std::uint32_t c0 = lp.group_curves[c.groups_at];
+      const std::uint32_t local = batch_kernel.local_size();
+      const std::uint32_t groups = (c.block_count + local - 1) / local;
+      const bool single = lp.group_curves[c.groups_at + groups] == c0;
+      d.kernel = single ? &single_kernel : &batch_kernel;
+      p.curve_in_start = t.record(c0, 0);
+      p.curve_out_origin = t.record(c0, 1);
+      p.curve_block_base = t.record(c0, 2);
+      p.curve_first_block = t.record(c0, 3);
       d.push = as_push(p);
-      d.groups = groups_for(c.block_count, k.local_size());
+      d.groups = groups_for(c.block_count, batch_kernel.local_size());
       level.push_back(std::move(d));
     }
     recording.levels.push_back(std::move(level));
   }
-  job->recorded_ = std::make_unique<RecordedJob>(context_, k, set, recording);
+  job->recorded_ = std::make_unique<RecordedJob>(context_, batch_kernel, set, recording);
   job->scalar_bytes_ = S;
   job->dim_ = plan.dim;
   job->closed_ = input.closed;

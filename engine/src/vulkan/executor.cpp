@@ -112,10 +112,13 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
   }
   if (timestamps)
     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.pipeline());
+  VkPipeline bound = VK_NULL_HANDLE;
   std::size_t s = 0;
   for (const auto& level : recording.levels) {
     for (const Dispatch& d : level) {
+      const VkPipeline pipeline = d.kernel ? d.kernel->pipeline() : kernel.pipeline();
+      if (pipeline != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+      bound = pipeline;
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &sets[s++],
                               0, nullptr);
       vkCmdPushConstants(cmd, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
