@@ -51,6 +51,19 @@ struct IfsLevelParams {
   uint row_count;     // p: distinct new points per parent
 };
 
+// Limits of the unrolled IFS kernel (ifs_unrolled.comp): weights (ROWS*R) and slots (M*R) are
+// specialization constants, of which the shader declares this many.
+#define SUBDIV_IFS_MAX_UNROLLED_WEIGHTS 64
+#define SUBDIV_IFS_MAX_UNROLLED_SLOTS 64
+
+// One dispatch of the unrolled IFS kernel over groups of parents.
+struct IfsUnrolledParams {
+  uint group_first;  // first group of GROUP parents
+  uint group_count;
+  uint in_base;      // scalar index at which the input binding starts
+  uint out_base;     // scalar index at which the output binding starts
+};
+
 #ifdef __cplusplus
 }  // namespace subdiv::gpu
 #endif

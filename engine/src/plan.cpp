@@ -340,7 +340,17 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
     for (int level = 0; level <= levels; ++level, n *= static_cast<double>(m)) total += n;
     check_total_estimate(total * static_cast<double>(piece_bytes), limits);
   }
+  {
+    const int r_dim = plan.tuple_size * plan.dim;
+    const int group = 4 / std::gcd(r_dim, 4);
+    const bool small = plan.row_count * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_WEIGHTS &&
+                       plan.map_count * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_SLOTS &&
+                       group * plan.map_count * r_dim <= 256;
+    plan.group = small ? group : 0;
+  }
+  const std::uint64_t group = static_cast<std::uint64_t>(std::max(plan.group, 1));
   std::uint64_t pieces = batch.piece_count();
+  std::uint64_t device_pieces = round_up(pieces, group);
   std::uint64_t bytes = round_up(plan.slots.size() * 4, 256) +
                         round_up(scheme.rows.size() * plan.scalar_bytes, 256);
   for (int level = 0; level <= levels; ++level) {
@@ -349,23 +359,29 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
         throw CapacityError("level " + std::to_string(level) + " would hold more than 2^64 bytes",
                             std::numeric_limits<std::uint64_t>::max());
       pieces *= m;
+      device_pieces *= m;  // still whole groups
     }
-    check_level_capacity(level, pieces * r, plan.dim, plan.scalar_bytes, limits);
-    bytes += round_up(pieces * piece_bytes, 256);
+    check_level_capacity(level, device_pieces * r, plan.dim, plan.scalar_bytes, limits);
+    bytes += round_up(device_pieces * piece_bytes, 256);
     IfsLevelPlan lp;
     lp.pieces = pieces;
+    lp.device_pieces = device_pieces;
     plan.levels.push_back(lp);
   }
   plan.device_bytes = bytes;
   check_total(bytes, limits);
 
   const std::uint64_t per_binding = points_per_binding(limits, m * piece_bytes);
+  // Invocations: one per group of parents (unrolled), or one per row of a parent (generic).
   const std::uint64_t per_dispatch =
-      std::uint64_t{limits.max_groups} * limits.local_size / static_cast<std::uint64_t>(plan.row_count);
-  const std::uint64_t cap = std::min(per_binding, per_dispatch);
+      plan.group > 0 ? std::uint64_t{limits.max_groups} * limits.local_size * group
+                     : std::uint64_t{limits.max_groups} * limits.local_size /
+                           static_cast<std::uint64_t>(plan.row_count);
+  const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
   if (cap < 1) throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
   for (int level = 1; level <= levels; ++level) {
-    const std::uint64_t parents = plan.levels[level - 1].pieces;
+    const std::uint64_t parents =
+        plan.group > 0 ? plan.levels[level - 1].device_pieces : plan.levels[level - 1].pieces;
     for (std::uint64_t first = 0; first < parents; first += cap)
       plan.levels[level].chunks.push_back({first, std::min(cap, parents - first)});
   }

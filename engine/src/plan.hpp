@@ -89,8 +89,9 @@ struct IfsChunk {
 };
 
 struct IfsLevelPlan {
-  std::uint64_t pieces = 0;
-  std::vector<IfsChunk> chunks;
+  std::uint64_t pieces = 0;         // logical pieces (the result: the first `pieces` of the buffer)
+  std::uint64_t device_pieces = 0;  // pieces the level buffer holds: whole groups
+  std::vector<IfsChunk> chunks;     // parents of the previous level, in whole groups
 };
 
 struct IfsPlan {
@@ -98,6 +99,9 @@ struct IfsPlan {
   int tuple_size = 3;
   int map_count = 1;
   int row_count = 1;
+  // Parents per invocation of the unrolled kernel (ifs_unrolled.comp), chosen so that they
+  // fill whole vec4s; 0 when the scheme is too large to unroll (ifs_level.comp).
+  int group = 0;
   std::size_t scalar_bytes = 4;
   std::vector<IfsLevelPlan> levels;
   std::vector<std::uint32_t> slots;  // row q's child slots: slots[slots[q] .. slots[q+1]-1]

@@ -14,6 +14,7 @@ static_assert(offsetof(gpu::MaskLevelParams, in_base) == 2 * 4);
 static_assert(offsetof(gpu::MaskLevelParams, curve_first_block) == 10 * 4);
 static_assert(sizeof(gpu::IfsLevelParams) == 8 * 4);
 static_assert(offsetof(gpu::IfsLevelParams, row_count) == 7 * 4);
+static_assert(sizeof(gpu::IfsUnrolledParams) == 4 * 4);
 static_assert(sizeof(gpu::MaskLevelParams) <= 128, "Vulkan guarantees 128 bytes of push constants");
 
 namespace {
@@ -238,10 +239,32 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   return job;
 }
 
+// The unrolled IFS kernel's specialization: sizes, the stacked matrix and every child slot's row.
+Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme) {
+  Specialization spec;
+  spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, plan.map_count).set(4, plan.row_count);
+  spec.set(5, plan.group);
+  for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
+    const auto id = static_cast<std::uint32_t>(100 + i);
+    if (plan.scalar_bytes == 8)
+      spec.set(id, scheme.rows[i]);
+    else
+      spec.set(id, static_cast<float>(scheme.rows[i]));
+  }
+  for (int j = 0; j < plan.map_count; ++j)
+    for (int v = 0; v < plan.tuple_size; ++v)
+      spec.set(static_cast<std::uint32_t>(200 + j * plan.tuple_size + v), scheme.maps[j][v]);
+  return spec;
+}
+
 std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const IfsScheme& scheme,
                                                   const PieceBatch& input, bool all_levels) {
   const PlanLimits lim = limits();
-  const Kernel& k = kernel(variant("ifs_level", plan.scalar_bytes), 4, sizeof(gpu::IfsLevelParams));
+  const bool unrolled = plan.group > 0;
+  const Kernel& k =
+      unrolled ? kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
+                        sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme))
+               : kernel(variant("ifs_level", plan.scalar_bytes), 4, sizeof(gpu::IfsLevelParams));
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const auto r = static_cast<std::uint64_t>(plan.tuple_size);
@@ -253,15 +276,20 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   std::vector<std::size_t> points;
   for (int l = 0; l <= last; ++l) {
     const bool returned = l == last || all_levels;
-    points.push_back(buffers.add(plan.levels[l].pieces * r * dim * S, l == 0, returned));
+    points.push_back(
+        buffers.add(plan.levels[l].device_pieces * r * dim * S, l == 0, returned));
     if (returned) job->outputs_.push_back({points.back(), nullptr, plan.levels[l].pieces * r * dim});
   }
-  const std::size_t rows = buffers.add(scheme.rows.size() * S, true, false);
-  const std::size_t slots = buffers.add(plan.slots.size() * 4, true, false);
+  const std::size_t rows = unrolled ? 0 : buffers.add(scheme.rows.size() * S, true, false);
+  const std::size_t slots = unrolled ? 0 : buffers.add(plan.slots.size() * 4, true, false);
   buffers.allocate();
-  store(buffers.host_pointer(points[0]), input.coords, S);
-  store(buffers.host_pointer(rows), scheme.rows, S);
-  store_u32(buffers.host_pointer(slots), plan.slots);
+  std::vector<double> padded = input.coords;  // the level's last group filled up with zeros
+  padded.resize(plan.levels[0].device_pieces * r * dim, 0.0);
+  store(buffers.host_pointer(points[0]), padded, S);
+  if (!unrolled) {
+    store(buffers.host_pointer(rows), scheme.rows, S);
+    store_u32(buffers.host_pointer(slots), plan.slots);
+  }
 
   const BufferSet& set = buffers.set();
   const std::uint64_t align = lim.binding_alignment;
@@ -270,25 +298,39 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   for (int l = 1; l <= last; ++l) {
     std::vector<Dispatch> level;
     for (const IfsChunk& c : plan.levels[l].chunks) {
-      gpu::IfsLevelParams p{};
       Dispatch d;
+      std::uint32_t in_base = 0, out_base = 0;
       d.bindings = {
           bind_elements(set, points[l - 1], c.parent_first * r * dim, c.parent_count * r * dim, S,
-                        align, &p.in_base),
+                        align, &in_base),
           bind_elements(set, points[l], c.parent_first * m * r * dim, c.parent_count * m * r * dim,
-                        S, align, &p.out_base),
-          bind_elements(set, rows, 0, scheme.rows.size(), S, align, &unused),
-          bind_elements(set, slots, 0, plan.slots.size(), 4, align, &unused),
+                        S, align, &out_base),
       };
-      p.parent_first = static_cast<std::uint32_t>(c.parent_first);
-      p.parent_count = static_cast<std::uint32_t>(c.parent_count);
-      p.dim = static_cast<std::uint32_t>(plan.dim);
-      p.tuple_size = static_cast<std::uint32_t>(plan.tuple_size);
-      p.map_count = static_cast<std::uint32_t>(plan.map_count);
-      p.row_count = static_cast<std::uint32_t>(plan.row_count);
-      d.push = as_push(p);
-      d.groups = groups_for(c.parent_count * static_cast<std::uint64_t>(plan.row_count),
-                            k.local_size());
+      if (unrolled) {
+        gpu::IfsUnrolledParams p{};
+        const auto group = static_cast<std::uint64_t>(plan.group);
+        p.group_first = static_cast<std::uint32_t>(c.parent_first / group);
+        p.group_count = static_cast<std::uint32_t>(c.parent_count / group);
+        p.in_base = in_base;
+        p.out_base = out_base;
+        d.push = as_push(p);
+        d.groups = groups_for(p.group_count, k.local_size());
+      } else {
+        d.bindings.push_back(bind_elements(set, rows, 0, scheme.rows.size(), S, align, &unused));
+        d.bindings.push_back(bind_elements(set, slots, 0, plan.slots.size(), 4, align, &unused));
+        gpu::IfsLevelParams p{};
+        p.parent_first = static_cast<std::uint32_t>(c.parent_first);
+        p.parent_count = static_cast<std::uint32_t>(c.parent_count);
+        p.in_base = in_base;
+        p.out_base = out_base;
+        p.dim = static_cast<std::uint32_t>(plan.dim);
+        p.tuple_size = static_cast<std::uint32_t>(plan.tuple_size);
+        p.map_count = static_cast<std::uint32_t>(plan.map_count);
+        p.row_count = static_cast<std::uint32_t>(plan.row_count);
+        d.push = as_push(p);
+        d.groups = groups_for(c.parent_count * static_cast<std::uint64_t>(plan.row_count),
+                              k.local_size());
+      }
       level.push_back(std::move(d));
     }
     recording.levels.push_back(std::move(level));
