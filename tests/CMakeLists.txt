@@ -12,6 +12,10 @@ foreach(src IN LISTS test_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE subdiv_test_support GTest::gtest_main subdiv_warnings)
+  if(name STREQUAL "test_plan")  # a white-box test of the engine's planner
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src
+                               ${PROJECT_SOURCE_DIR}/shaders)
+  endif()
   if(name MATCHES "cli|spec|host")  # tests of the command-line program and its formats
     target_link_libraries(${name} PRIVATE subdiv_host)
     add_dependencies(${name} subdiv)

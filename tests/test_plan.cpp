@@ -1,0 +1,119 @@
+// The planner, white-box: level sizes, the device layout, and the cutting of levels into
+// dispatches that respect the binding range and the group-count limit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "kernel_params.h"
+#include "plan.hpp"
+#include "subdiv/error.hpp"
+#include "test_support.hpp"
+
+namespace subdiv::test {
+namespace {
+
+PlanLimits small_limits(std::uint64_t binding, std::uint32_t groups) {
+  PlanLimits limits;
+  limits.max_binding_bytes = binding;
+  limits.max_groups = groups;
+  limits.local_size = 64;
+  limits.binding_alignment = 32;
+  return limits;
+}
+
+// Every block of every level is in exactly one chunk, chunks are in order, and each binding
+// fits the limits.
+void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
+  const std::uint64_t point_bytes = plan.dim * plan.scalar_bytes;
+  for (std::size_t l = 1; l < plan.levels.size(); ++l) {
+    const MaskLevelPlan& lp = plan.levels[l];
+    std::uint64_t next = 0;
+    for (const MaskChunk& c : lp.chunks) {
+      EXPECT_EQ(c.block_first, next) << "level " << l;
+      next += c.block_count;
+      EXPECT_LE(c.in_count * point_bytes + limits.binding_alignment, limits.max_binding_bytes);
+      EXPECT_LE(c.out_count * point_bytes + limits.binding_alignment, limits.max_binding_bytes);
+      EXPECT_LE((c.block_count + limits.local_size - 1) / limits.local_size, limits.max_groups);
+    }
+    EXPECT_EQ(next, lp.blocks.back()) << "level " << l;
+  }
+}
+
+TEST(MaskPlan, SizesFollowTheConventions) {
+  CurveBatch batch;
+  batch.add_curve(std::vector<double>(2 * 5, 1.0), false);  // open, N = 5
+  batch.add_curve(std::vector<double>(2 * 4, 1.0), true);   // closed, N = 4
+  const MaskPlan plan = plan_mask(MaskScheme::bspline(3), batch, 2, Precision::F32, PlanLimits{});
+  ASSERT_EQ(plan.levels.size(), 3u);
+  EXPECT_EQ(plan.levels[1].count(0), 2u * 5 - 3);  // 2N - k
+  EXPECT_EQ(plan.levels[1].count(1), 8u);          // 2N
+  EXPECT_EQ(plan.levels[2].count(0), 2u * 7 - 3);
+  EXPECT_EQ(plan.levels[2].count(1), 16u);
+  EXPECT_EQ(plan.levels[2].offsets.back(), 11u + 16u);
+  // Curves lie in slots with ghosts, at starts that keep vec4s aligned.
+  for (const MaskLevelPlan& lp : plan.levels) {
+    EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(plan.window.ghost));
+    EXPECT_GT(lp.starts[1], lp.starts[0] + lp.count(0));
+    EXPECT_EQ(lp.starts[1] % SUBDIV_MASK_BLOCK, 0u);  // closed data starts on a block boundary
+  }
+  expect_chunks_cover(plan, PlanLimits{});
+  EXPECT_EQ(plan.levels[1].chunks.size(), 1u);  // everything in one dispatch when it fits
+}
+
+TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  for (int degree : {1, 2, 3, 5}) {
+    for (int dim : {1, 2, 3, 4}) {
+      CurveBatch batch = random_curves(rng, dim, 30, degree + 1, 300, 0.5);
+      batch.add_curve(random_curves(rng, dim, 1, 5000, 5000, 0.0).coords, true);
+      const PlanLimits limits = small_limits(6000, 5);
+      const MaskPlan plan = plan_mask(MaskScheme::bspline(degree), batch, 4, Precision::F32, limits);
+      SCOPED_TRACE("degree " + std::to_string(degree) + ", dim " + std::to_string(dim));
+      expect_chunks_cover(plan, limits);
+      EXPECT_GT(plan.levels[4].chunks.size(), 10u);
+    }
+  }
+}
+
+TEST(MaskPlan, RefusesWhatCannotFit) {
+  CurveBatch batch;
+  batch.add_curve(std::vector<double>(2 * 100, 1.0), true);
+  PlanLimits limits;
+  limits.memory = 1u << 20;
+  EXPECT_THROW(plan_mask(MaskScheme::bspline(3), batch, 14, Precision::F32, limits), CapacityError);
+  limits = PlanLimits{};
+  limits.max_allocation = 1u << 16;
+  EXPECT_THROW(plan_mask(MaskScheme::bspline(3), batch, 10, Precision::F32, limits), CapacityError);
+}
+
+TEST(IfsPlan, GroupsAndChunks) {
+  PieceBatch pieces;
+  pieces.coords = std::vector<double>(7 * 3 * 2, 0.0);  // 7 triangles in 2-D
+  const PlanLimits limits = small_limits(4096, 3);
+  const IfsPlan plan = plan_ifs(IfsScheme::sierpinski(), pieces, 5, Precision::F32, limits);
+  EXPECT_EQ(plan.group, 2);  // 2 triangles of 6 floats fill 3 vec4s
+  EXPECT_EQ(plan.levels[0].device_pieces, 8u);
+  for (std::size_t l = 0; l < plan.levels.size(); ++l) {
+    EXPECT_EQ(plan.levels[l].pieces, 7u * static_cast<std::uint64_t>(std::pow(3, l)));
+    EXPECT_EQ(plan.levels[l].device_pieces, 8u * static_cast<std::uint64_t>(std::pow(3, l)));
+  }
+  for (std::size_t l = 1; l < plan.levels.size(); ++l) {
+    std::uint64_t next = 0;
+    for (const IfsChunk& c : plan.levels[l].chunks) {
+      EXPECT_EQ(c.parent_first, next);
+      EXPECT_EQ(c.parent_count % 2, 0u);
+      EXPECT_LE(c.parent_count * 3 * 3 * 2 * 4 + limits.binding_alignment, limits.max_binding_bytes);
+      next += c.parent_count;
+    }
+    EXPECT_EQ(next, plan.levels[l - 1].device_pieces);
+  }
+  EXPECT_EQ(plan_ifs(IfsScheme::bezier(15), PieceBatch{2, 16, std::vector<double>(32, 0.0)}, 2,
+                     Precision::F32, PlanLimits{})
+                .group,
+            0);  // too large to unroll
+}
+
+}  // namespace
+}  // namespace subdiv::test
