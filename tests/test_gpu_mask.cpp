@@ -198,3 +198,26 @@ TEST_F(GpuTest, OutputBeyondTheMemoryLimitIsRefusedUpFront) {
 
 }  // namespace
 }  // namespace subdiv::test
+
+namespace subdiv::test {
+namespace {
+
+TEST_F(GpuTest, SummaryDescribesTheJobWithoutRunningIt) {
+  CurveBatch input;
+  input.add_curve(std::vector<double>{0, 0, 10, 0, 20, 0, 30, 0, 40, 0}, false);  // N = 5
+  RefineOptions options;
+  options.levels = 2;
+  const JobSummary summary = gpu().summarize(MaskScheme::bspline(3), input, options);
+  ASSERT_EQ(summary.levels.size(), 3u);
+  EXPECT_EQ(summary.levels[0].points, 5u);
+  EXPECT_EQ(summary.levels[1].points, 7u);   // 2N - 3
+  EXPECT_EQ(summary.levels[2].points, 11u);
+  EXPECT_EQ(summary.levels[0].dispatches, 0u);
+  EXPECT_EQ(summary.levels[1].dispatches, 1u);
+  EXPECT_GE(summary.levels[2].bytes, 11u * 2 * 4);
+  EXPECT_GT(summary.device_bytes, 0u);
+  EXPECT_EQ(summary.device, gpu().device()->name);
+}
+
+}  // namespace
+}  // namespace subdiv::test

@@ -172,6 +172,34 @@ class Refiner::Impl {
                        "refine anyway");
   }
 
+  JobSummary summarize(const MaskScheme& scheme, const CurveBatch& curves,
+                       const RefineOptions& options) {
+    check(scheme, curves, options);
+    if (vulkan_) check_precision(options.precision);
+    const Precision precision = vulkan_ ? options.precision : Precision::F64;
+    const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options));
+    JobSummary summary = summary_base(plan.device_bytes);
+    for (const MaskLevelPlan& lp : plan.levels)
+      summary.levels.push_back({lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes,
+                                lp.chunks.size()});
+    return summary;
+  }
+
+  JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,
+                       const RefineOptions& options) {
+    check(scheme, pieces, options);
+    if (vulkan_) check_precision(options.precision);
+    const Precision precision = vulkan_ ? options.precision : Precision::F64;
+    const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, precision, limits(options));
+    JobSummary summary = summary_base(plan.device_bytes);
+    const auto r = static_cast<std::uint64_t>(plan.tuple_size);
+    for (const IfsLevelPlan& lp : plan.levels)
+      summary.levels.push_back({lp.pieces * r, lp.pieces,
+                                lp.device_pieces * r * plan.dim * plan.scalar_bytes,
+                                lp.chunks.size()});
+    return summary;
+  }
+
   Backend backend() const { return options_.backend; }
   RunTiming last_timing() const { return last_timing_; }
   vk::VulkanBackend* vulkan() { return vulkan_ ? &*vulkan_ : nullptr; }
@@ -181,6 +209,17 @@ class Refiner::Impl {
   }
 
  private:
+  PlanLimits limits(const RefineOptions& options) const {
+    return vulkan_ ? device_limits(*vulkan_, options) : host_limits(options);
+  }
+
+  JobSummary summary_base(std::uint64_t device_bytes) const {
+    JobSummary summary;
+    summary.device_bytes = device_bytes;
+    summary.device = vulkan_ ? vulkan_->device().name : "CPU reference";
+    return summary;
+  }
+
   void need_vulkan() const {
     if (!vulkan_) throw InputError("prepare: jobs are prepared on the Vulkan backend only");
   }
@@ -225,6 +264,16 @@ std::vector<DeviceCeiling> Refiner::measure_ceilings(std::uint64_t bytes, int ru
   vk::VulkanBackend* backend = impl_->vulkan();
   if (!backend) throw InputError("ceilings are measured on the Vulkan backend only");
   return vk::measure_ceilings(*backend, bytes, runs);
+}
+
+JobSummary Refiner::summarize(const MaskScheme& scheme, const CurveBatch& curves,
+                              const RefineOptions& options) {
+  return impl_->summarize(scheme, curves, options);
+}
+
+JobSummary Refiner::summarize(const IfsScheme& scheme, const PieceBatch& pieces,
+                              const RefineOptions& options) {
+  return impl_->summarize(scheme, pieces, options);
 }
 
 RunTiming Refiner::last_timing() const { return impl_->last_timing(); }

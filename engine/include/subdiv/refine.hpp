@@ -53,6 +53,19 @@ struct ValidationReport {
   std::vector<std::string> messages;  // the first few, for test output
 };
 
+// What a job will do, planned without running it (for `subdiv refine --dry-run`).
+struct JobSummary {
+  struct Level {
+    std::uint64_t points = 0;      // output points (curves) or vertices (pieces x r)
+    std::uint64_t pieces = 0;      // IFS only
+    std::uint64_t bytes = 0;       // the level's buffer on the device, ghosts and padding included
+    std::uint64_t dispatches = 0;  // compute dispatches that make it (0 for the input)
+  };
+  std::vector<Level> levels;       // the input first
+  std::uint64_t device_bytes = 0;  // everything the job allocates on the device
+  std::string device;              // the device it would run on ("CPU reference" on the CPU)
+};
+
 // How long one run of a job took on the device.
 struct RunTiming {
   double wall_ms = 0;  // from submit to the fence
@@ -107,6 +120,11 @@ class Refiner {
                       const RefineOptions& options = {});
   PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
                       const RefineOptions& options = {});
+  // Plans a job as refine() would, checks it, and describes it without running it.
+  JobSummary summarize(const MaskScheme& scheme, const CurveBatch& curves,
+                       const RefineOptions& options = {});
+  JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,
+                       const RefineOptions& options = {});
   // Measures copy kernels and vkCmdCopyBuffer over a source of `bytes` (Vulkan backend only):
   // the ceilings benchmarks compare kernels with. Each is the median of `runs` after a warm-up.
   std::vector<DeviceCeiling> measure_ceilings(std::uint64_t bytes, int runs);
