@@ -21,9 +21,7 @@ int run_devices(std::FILE* out) {
   try {
     devices = list_devices();
   } catch (const DeviceError& e) {
-    throw DeviceError(std::string("no Vulkan devices found (is a Vulkan driver such as "
-                                  "mesa-vulkan-drivers installed?): ") +
-                      e.what());
+    throw DeviceError(std::string("no Vulkan devices found: ") + e.what());
   }
   for (const DeviceInfo& d : devices) {
     std::fprintf(out, "device %d: %s\n", d.index, d.name.c_str());

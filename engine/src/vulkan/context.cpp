@@ -72,6 +72,18 @@ VkApplicationInfo application_info() {
   return app;
 }
 
+// vkCreateInstance, with the common failure (no driver at all) explained.
+VkInstance create_instance(const VkInstanceCreateInfo& info) {
+  VkInstance instance = VK_NULL_HANDLE;
+  const VkResult result = vkCreateInstance(&info, nullptr, &instance);
+  if (result == VK_ERROR_INCOMPATIBLE_DRIVER)
+    throw DeviceError(
+        "no Vulkan driver found (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER): install one, "
+        "e.g. mesa-vulkan-drivers for lavapipe, or use --backend cpu");
+  SUBDIV_VK_CHECK(result);
+  return instance;
+}
+
 }  // namespace
 
 std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
@@ -99,8 +111,7 @@ Instance make_plain_instance() {
   VkApplicationInfo app = application_info();
   VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   info.pApplicationInfo = &app;
-  VkInstance handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateInstance(&info, nullptr, &handle));
+  const VkInstance handle = create_instance(info);
   Instance instance(handle);
   volkLoadInstance(handle);
   return instance;
@@ -215,8 +226,7 @@ Context::Context(const RefinerOptions& options) : counter_(std::make_unique<Vali
     info.pNext = &messenger;
     if (options.sync_validation) messenger.pNext = &features;
   }
-  VkInstance instance = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
+  const VkInstance instance = create_instance(info);
   instance_ = Instance(instance);
   volkLoadInstance(instance);
   if (options.validation) {
