@@ -121,11 +121,21 @@ MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) 
   return t;
 }
 
+// Whether a mask job gets the unrolled kernel. Unrolling pays for itself on large jobs only: on
+// lavapipe, which keeps no compiled code in its pipeline cache, every process compiles its
+// pipelines again, and the unrolled one takes over 100 ms where the plain one takes a few.
+bool unrolled(const MaskPlan& plan) {
+  constexpr std::uint64_t kUnrollFrom = 1u << 18;  // output points over all levels
+  std::uint64_t points = 0;
+  for (std::size_t l = 1; l < plan.levels.size(); ++l) points += plan.levels[l].points;
+  return plan.window.fast && points >= kUnrollFrom;
+}
+
 // The kernel's specialization: dimension, mask length, window, batch or single curve, mask.
 Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& scheme, bool batch) {
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.support).set(3, plan.window.pre).set(4, plan.window.load);
-  spec.set(5, static_cast<std::uint32_t>(plan.window.fast));  // bool constants are 32 bits
+  spec.set(5, static_cast<std::uint32_t>(unrolled(plan)));  // bool constants are 32 bits
   spec.set(6, static_cast<std::uint32_t>(batch));
   for (int i = 0; i < std::min(plan.support, SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
     const double s = scheme.coefficients[static_cast<std::size_t>(i)];
@@ -165,11 +175,17 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
                                                   const CurveBatch& input, bool all_levels) {
   const MaskPlan& plan = *shared_plan;
   const PlanLimits lim = limits();
+  // Two pipelines: one reads a batch's curves from the table, one takes a single curve's record
+  // from push constants. Each is created (compiled) only if some dispatch uses it.
   const std::string name = variant("mask_level", plan.scalar_bytes);
-  const Kernel& batch_kernel = kernel(name, 3, sizeof(gpu::MaskLevelParams),
-                                      mask_specialization(plan, scheme, true));
-  const Kernel& single_kernel = kernel(name, 3, sizeof(gpu::MaskLevelParams),
-                                       mask_specialization(plan, scheme, false));
+  const Kernel* pipelines[2] = {nullptr, nullptr};  // [single, batch]
+  auto pipeline = [&](bool batch) -> const Kernel& {
+    if (!pipelines[batch])
+      pipelines[batch] = &kernel(name, 3, sizeof(gpu::MaskLevelParams),
+                                 mask_specialization(plan, scheme, batch));
+    return *pipelines[batch];
+  };
+  const std::uint32_t local = lim.local_size;
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const int last = static_cast<int>(plan.levels.size()) - 1;
@@ -217,21 +233,22 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
       p.mask_at = t.mask_at;
       // A dispatch within one curve reads its record from push constants, not the table.
       const std::uint32_t c0 = lp.group_curves[c.groups_at];
-      const std::uint32_t local = batch_kernel.local_size();
       const std::uint32_t groups = (c.block_count + local - 1) / local;
       const bool single = lp.group_curves[c.groups_at + groups] == c0;
-      d.kernel = single ? &single_kernel : &batch_kernel;
+      d.kernel = &pipeline(!single);
       p.curve_in_start = t.record(c0, 0);
       p.curve_out_origin = t.record(c0, 1);
       p.curve_block_base = t.record(c0, 2);
       p.curve_first_block = t.record(c0, 3);
       d.push = as_push(p);
-      d.groups = groups_for(c.block_count, batch_kernel.local_size());
+      d.groups = groups_for(c.block_count, local);
       level.push_back(std::move(d));
     }
     recording.levels.push_back(std::move(level));
   }
-  job->recorded_ = std::make_unique<RecordedJob>(context_, batch_kernel, set, recording);
+  // The job's default pipeline only matters when it records no dispatch (levels = 0).
+  const Kernel& any = pipelines[0] ? *pipelines[0] : pipeline(true);
+  job->recorded_ = std::make_unique<RecordedJob>(context_, any, set, recording);
   job->scalar_bytes_ = S;
   job->dim_ = plan.dim;
   job->closed_ = input.closed;
