@@ -10,7 +10,7 @@ case "$mode" in demo|test|build) ;; *) echo "usage: $0 demo|test|build" >&2; exi
 
 packages=(cmake g++ make pkg-config libvulkan-dev mesa-vulkan-drivers glslang-tools libglm-dev
           libvulkan-volk-dev libgtest-dev libcli11-dev nlohmann-json3-dev
-          vulkan-validationlayers libbenchmark-dev python3-numpy)
+          vulkan-validationlayers libbenchmark-dev python3-numpy python3-scipy)
 [ "${CI:-}" = true ] && packages+=(clang-format)
 missing=()
 for p in "${packages[@]}"; do

@@ -64,18 +64,20 @@ int run_cli(int argc, char** argv) {
   std::string refine_backend = "vulkan", refine_precision = "f32", refine_format;
   int refine_levels = 0;
   CLI::App* refine_app =
-      app.add_subcommand("refine", "refine a JSON spec and write CSV, SVG or OBJ");
+      app.add_subcommand("refine", "refine a JSON spec and write CSV, SVG, OBJ, NPY, PLY or raw");
   refine_app->add_option("spec", refine.spec, "the JSON spec")->required();
   refine_app
       ->add_option("-o,--output", refine.output,
-                   "output file (.csv, .svg, .obj) or - for "
-                   "CSV on stdout")
+                   "output file (.csv, .svg, .obj; .npy, .ply, .raw in the job's precision, "
+                   ".npy curves with out.offsets.npy, .raw with out.raw.json) or - for CSV on "
+                   "stdout")
       ->required();
   CLI::Option* refine_levels_option =
       refine_app->add_option("--levels", refine_levels, "levels (overrides the spec's \"levels\")");
   CLI::Option* refine_format_option = refine_app->add_option(
-      "--format", refine_format, "csv, svg or obj (default: from the output's extension)");
-  refine_format_option->check(CLI::IsMember({"csv", "svg", "obj"}));
+      "--format", refine_format,
+      "csv, svg, obj, npy, ply or raw (default: from the output's extension)");
+  refine_format_option->check(CLI::IsMember({"csv", "svg", "obj", "npy", "ply", "raw"}));
   refine_app->add_flag("--allow-non-affine", refine.allow_non_affine,
                        "accept masks and maps that do not reproduce constants");
   refine_app->add_flag("--all-levels", refine.all_levels,
@@ -108,6 +110,25 @@ int run_cli(int argc, char** argv) {
   demo_app->add_option("--out", demo.out_dir, "output folder (default: out)");
   add_engine_options(demo_app, demo.engine, demo_backend, demo_precision, true);
 
+  BenchCommand bench;
+  CLI::App* bench_app = app.add_subcommand(
+      "bench",
+      "measure the machine's ceilings, then refine benchmark cases: each checked against the CPU "
+      "reference, then timed; one table (and --json)");
+  bench_app->add_flag("--quick", bench.quick, "a handful of smaller cases (under a minute)");
+  bench_app->add_option("--case", bench.cases, "run this case (a name or a glob; repeatable)");
+  bench_app->add_flag("--list", bench.list, "print the case names and exit");
+  bench_app->add_option("--json", bench.json, "also write every number to this JSON file");
+  bench_app->add_option("--device", bench.device,
+                        "device index or name substring (default: as for refine)");
+  bench_app->add_option("--runs", bench.runs, "timed runs per case after the warm-up (default 5)")
+      ->check(CLI::Range(1, 1000));
+  bench_app
+      ->add_option("--verify", bench.verify,
+                   "auto (default: every point when the CPU reference takes under ~2 s, else a "
+                   "seeded sample), full or sample")
+      ->check(CLI::IsMember({"auto", "full", "sample"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -131,6 +152,7 @@ int run_cli(int argc, char** argv) {
       apply_engine_names(demo.engine, demo_backend, demo_precision);
       return run_demo(demo, argc > 0 ? argv[0] : nullptr, stdout);
     }
+    if (bench_app->parsed()) return run_bench(bench, stdout);
     return run_devices(stdout);
   } catch (const Error& e) {
     return report(e.what(), exit_code_for(e.kind()));

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "subdiv/refine.hpp"
 
@@ -55,5 +56,18 @@ struct DemoCommand {
 };
 // `program` is argv[0], a fallback for finding the executable.
 int run_demo(const DemoCommand& command, const char* program, std::FILE* out);
+
+struct BenchCommand {
+  bool quick = false;              // --quick: a handful of smaller cases, smaller ceilings
+  std::vector<std::string> cases;  // --case: names or glob patterns; empty: the default set
+  bool list = false;               // --list: print the case names and exit
+  std::string json;                // --json: also write every number to this file
+  std::string device;              // --device
+  int runs = 5;                    // --runs: timed runs per case after the warm-up
+  std::string verify = "auto";     // --verify: auto, full or sample
+};
+// Measures the ceilings, then every selected case; prints one table to `out`. Returns 1 when a
+// case failed its check against the CPU reference, 3 when one hit a device error.
+int run_bench(const BenchCommand& command, std::FILE* out);
 
 }  // namespace subdiv::host

@@ -412,6 +412,31 @@ std::uint64_t count_of(const std::vector<std::uint64_t>& shape) {
   return count;
 }
 
+// The cross-checks of a curve batch's offsets against its points' row count.
+void check_offsets(const std::vector<std::size_t>& offsets, std::size_t rows,
+                   const std::string& offsets_label, const std::string& points_label) {
+  if (offsets.size() < 2)
+    throw InputError(offsets_label + ": shape " + shape_text({offsets.size()}) +
+                     " holds no curve; expected at least 2 entries [curves + 1]");
+  if (offsets[0] != 0)
+    throw InputError(offsets_label + ": offsets[0] is " + std::to_string(offsets[0]) +
+                     "; expected 0");
+  for (std::size_t c = 0; c + 1 < offsets.size(); ++c) {
+    if (offsets[c + 1] < offsets[c])
+      throw InputError(offsets_label + ": offsets[" + std::to_string(c + 1) + "] is " +
+                       std::to_string(offsets[c + 1]) + ", below offsets[" + std::to_string(c) +
+                       "] = " + std::to_string(offsets[c]) + "; expected non-decreasing values");
+    if (offsets[c + 1] == offsets[c])
+      throw InputError(offsets_label + ": curve " + std::to_string(c) + " is empty (offsets[" +
+                       std::to_string(c) + "] = offsets[" + std::to_string(c + 1) + "] = " +
+                       std::to_string(offsets[c]) + "); expected at least one point per curve");
+  }
+  if (offsets.back() != rows)
+    throw InputError(offsets_label + ": offsets[" + std::to_string(offsets.size() - 1) +
+                     "] (the last) is " + std::to_string(offsets.back()) + "; expected " +
+                     std::to_string(rows) + ", the row count of " + points_label);
+}
+
 }  // namespace
 
 const char* npy_descr(NpyType type) { return info(type).descr; }
@@ -518,39 +543,37 @@ PieceBatch read_pieces(const std::filesystem::path& path, const std::string& lab
 }
 
 CurveBatch load_curve_batch(const NpyCurveFiles& files) {
+  using Role = CurveFileError::Role;
+  // Runs one step; its InputError becomes a CurveFileError for `role`'s file.
+  const auto step = [](Role role, auto&& run) {
+    try {
+      return run();
+    } catch (const CurveFileError&) {
+      throw;
+    } catch (const InputError& e) {
+      throw CurveFileError(role, e.what());
+    }
+  };
   const std::string points_label = label_of(files.points, files.points_label);
   const std::string offsets_label = label_of(files.offsets, files.offsets_label);
-  NpyPoints points = read_points(files.points, points_label);
-  std::vector<std::size_t> offsets = read_offsets(files.offsets, offsets_label);
-  if (offsets.size() < 2)
-    throw InputError(offsets_label + ": shape " + shape_text({offsets.size()}) +
-                     " holds no curve; expected at least 2 entries [curves + 1]");
-  if (offsets[0] != 0)
-    throw InputError(offsets_label + ": offsets[0] is " + std::to_string(offsets[0]) +
-                     "; expected 0");
-  for (std::size_t c = 0; c + 1 < offsets.size(); ++c) {
-    if (offsets[c + 1] < offsets[c])
-      throw InputError(offsets_label + ": offsets[" + std::to_string(c + 1) + "] is " +
-                       std::to_string(offsets[c + 1]) + ", below offsets[" + std::to_string(c) +
-                       "] = " + std::to_string(offsets[c]) + "; expected non-decreasing values");
-    if (offsets[c + 1] == offsets[c])
-      throw InputError(offsets_label + ": curve " + std::to_string(c) + " is empty (offsets[" +
-                       std::to_string(c) + "] = offsets[" + std::to_string(c + 1) + "] = " +
-                       std::to_string(offsets[c]) + "); expected at least one point per curve");
-  }
-  if (offsets.back() != points.rows)
-    throw InputError(offsets_label + ": offsets[" + std::to_string(offsets.size() - 1) +
-                     "] (the last) is " + std::to_string(offsets.back()) + "; expected " +
-                     std::to_string(points.rows) + ", the row count of " + points_label);
+  NpyPoints points = step(Role::Points, [&] { return read_points(files.points, points_label); });
+  std::vector<std::size_t> offsets = step(Role::Offsets, [&] {
+    std::vector<std::size_t> read = read_offsets(files.offsets, offsets_label);
+    check_offsets(read, points.rows, offsets_label, points_label);
+    return read;
+  });
   const std::size_t curves = offsets.size() - 1;
   std::vector<std::uint8_t> closed(curves, 0);
   if (!files.closed.empty()) {
-    const std::string closed_label = label_of(files.closed, files.closed_label);
-    closed = read_flags(files.closed, closed_label);
-    if (closed.size() != curves)
-      throw InputError(closed_label + ": shape " + shape_text({closed.size()}) + " holds " +
-                       std::to_string(closed.size()) + " flags; expected " +
-                       std::to_string(curves) + ", one per curve of " + offsets_label);
+    closed = step(Role::Closed, [&] {
+      const std::string closed_label = label_of(files.closed, files.closed_label);
+      std::vector<std::uint8_t> flags = read_flags(files.closed, closed_label);
+      if (flags.size() != curves)
+        throw InputError(closed_label + ": shape " + shape_text({flags.size()}) + " holds " +
+                         std::to_string(flags.size()) + " flags; expected " +
+                         std::to_string(curves) + ", one per curve of " + offsets_label);
+      return flags;
+    });
   }
   CurveBatch batch;
   batch.dim = points.cols;
@@ -723,8 +746,7 @@ void save_curves_npy(const std::string& path, const CurveBatch& batch, Precision
   OutputFile points(path);
   OutputFile offsets(offsets_path);
   write_curves_npy(points.stream(), offsets.stream(), batch, precision, path, offsets_path);
-  offsets.commit();
-  points.commit();
+  OutputFile::commit_all({&offsets, &points});
 }
 
 void save_pieces_npy(const std::string& path, const PieceBatch& batch, Precision precision) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "binary_sink.hpp"
+#include "subdiv/error.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
 
@@ -88,9 +89,21 @@ struct NpyCurveFiles {
   std::string closed_label;
 };
 
+// The InputError load_curve_batch throws: also says which of the three files it concerns, so
+// that a caller can put the field that named the file in front (the spec's "batch.offsets").
+class CurveFileError : public InputError {
+ public:
+  enum class Role { Points, Offsets, Closed };
+  CurveFileError(Role role, const std::string& message) : InputError(message), role_(role) {}
+  Role role() const noexcept { return role_; }
+
+ private:
+  Role role_;
+};
+
 // Reads a curve batch with all cross-checks: offsets has C+1 >= 2 entries, starts at 0, each
 // curve non-empty (offsets strictly increasing; the message names the curve), the last entry
-// equals the points' row count; closed has C entries.
+// equals the points' row count; closed has C entries. Throws CurveFileError.
 CurveBatch load_curve_batch(const NpyCurveFiles& files);
 
 // The bytes of a .npy header (magic through the newline) for an array of `type` and `shape`.

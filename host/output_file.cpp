@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "host_error.hpp"
@@ -16,25 +17,57 @@ namespace subdiv::host {
 
 namespace {
 
-// The temporary file the signal handler must remove. Only async-signal-safe state: a fixed
-// buffer and a flag that is cleared while the buffer changes.
-char g_temp_path[4096];
-volatile std::sig_atomic_t g_temp_active = 0;
+// The temporary files the signal handler must remove: a fixed table of paths, each with a flag
+// that is set only while its path is complete (async-signal-safe state only). Slots change
+// only with SIGINT and SIGTERM blocked, so the handler never sees one half written.
+struct TempSlot {
+  char path[4096];
+  volatile std::sig_atomic_t active;
+};
+TempSlot g_temps[kMaxOpenOutputs];
 
 extern "C" void on_signal(int signal) {
-  if (g_temp_active) ::unlink(g_temp_path);
+  for (TempSlot& slot : g_temps)
+    if (slot.active) ::unlink(slot.path);
   ::_exit(128 + signal);
 }
 
-void set_active_temp(const std::filesystem::path& path) {
-  g_temp_active = 0;
+// Blocks SIGINT and SIGTERM for its lifetime (a pending one is delivered when it ends).
+class SignalBlock {
+ public:
+  SignalBlock() {
+    sigset_t block;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    ::sigprocmask(SIG_BLOCK, &block, &old_);
+  }
+  ~SignalBlock() { ::sigprocmask(SIG_SETMASK, &old_, nullptr); }
+  SignalBlock(const SignalBlock&) = delete;
+  SignalBlock& operator=(const SignalBlock&) = delete;
+
+ private:
+  sigset_t old_;
+};
+
+// A free slot for `path` (call with the signals blocked); -1 when none is free or it is too
+// long (mkstemp's paths fit: PATH_MAX is 4096).
+int track_temp(const std::filesystem::path& path) {
   const std::string text = path.string();
-  if (text.size() >= sizeof g_temp_path) return;  // too long to track; mkstemp limits it anyway
-  std::memcpy(g_temp_path, text.c_str(), text.size() + 1);
-  g_temp_active = 1;
+  if (text.size() >= sizeof g_temps[0].path) return -1;
+  for (int i = 0; i < kMaxOpenOutputs; ++i) {
+    if (g_temps[i].active) continue;
+    std::memcpy(g_temps[i].path, text.c_str(), text.size() + 1);
+    g_temps[i].active = 1;
+    return i;
+  }
+  return -1;
 }
 
-void clear_active_temp() { g_temp_active = 0; }
+void untrack_temp(int& slot) {
+  if (slot >= 0) g_temps[slot].active = 0;
+  slot = -1;
+}
 
 }  // namespace
 
@@ -63,19 +96,23 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
   std::string pattern = (folder / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
   std::vector<char> name(pattern.begin(), pattern.end());
   name.push_back('\0');
-  // Block the signals while the file appears and is registered, so none can slip in between.
-  sigset_t block, old;
-  sigemptyset(&block);
-  sigaddset(&block, SIGINT);
-  sigaddset(&block, SIGTERM);
-  ::sigprocmask(SIG_BLOCK, &block, &old);
-  const int fd = ::mkstemp(name.data());
-  const int error = errno;
-  if (fd >= 0) {
-    temp_ = name.data();
-    set_active_temp(temp_);
+  int fd = -1, error = 0;
+  {
+    // Signals blocked while the file appears and is registered, so none can slip in between.
+    const SignalBlock blocked;
+    fd = ::mkstemp(name.data());
+    error = errno;
+    if (fd >= 0) {
+      slot_ = track_temp(name.data());
+      if (slot_ < 0) {
+        ::unlink(name.data());
+        ::close(fd);
+        throw RunTimeError("-o " + path + ": more than " + std::to_string(kMaxOpenOutputs) +
+                           " output files open at once");
+      }
+      temp_ = name.data();
+    }
   }
-  ::sigprocmask(SIG_SETMASK, &old, nullptr);
   if (fd < 0)
     throw InputError("-o " + path + ": cannot create a file in " + folder.string() + ": " +
                      std::strerror(error));
@@ -101,19 +138,20 @@ void OutputFile::discard() noexcept {
   if (stream_) std::fclose(stream_);
   stream_ = nullptr;
   if (!temp_.empty()) {
+    const SignalBlock blocked;
     ::unlink(temp_.c_str());
-    clear_active_temp();
+    untrack_temp(slot_);
     temp_.clear();
   }
 }
 
-void OutputFile::commit() {
+void OutputFile::close_stream() {
   if (to_stdout_) {
     if (std::fflush(stdout) != 0 || std::ferror(stdout))
       throw RunTimeError("writing to stdout failed: " + std::string(std::strerror(errno)));
-    committed_ = true;
     return;
   }
+  if (!stream_) return;
   const bool write_failed = std::fflush(stream_) != 0 || std::ferror(stream_);
   const int error = errno;
   const bool close_failed = std::fclose(stream_) != 0;
@@ -122,15 +160,38 @@ void OutputFile::commit() {
     discard();
     throw RunTimeError("writing " + path_ + " failed: " + std::strerror(error));
   }
-  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
-    const int rename_error = errno;
-    discard();
-    throw RunTimeError("cannot rename the finished output to " + path_ + ": " +
-                       std::strerror(rename_error));
+}
+
+void OutputFile::commit() { commit_all({this}); }
+
+void OutputFile::commit_all(std::span<OutputFile* const> files) {
+  try {
+    for (OutputFile* file : files) file->close_stream();
+  } catch (...) {
+    for (OutputFile* file : files) file->discard();
+    throw;
   }
-  clear_active_temp();
-  temp_.clear();
-  committed_ = true;
+  const SignalBlock blocked;  // all renames, or none: a signal waits until they are done
+  std::vector<OutputFile*> renamed;
+  for (OutputFile* file : files) {
+    if (file->to_stdout_) {
+      file->committed_ = true;
+      continue;
+    }
+    if (std::rename(file->temp_.c_str(), file->path_.c_str()) != 0) {
+      const int rename_error = errno;
+      for (OutputFile* done : renamed) ::unlink(done->path_.c_str());
+      for (OutputFile* other : files)
+        if (!other->committed_) other->discard();
+      throw RunTimeError("cannot rename the finished output to " + file->path_ + ": " +
+                         std::strerror(rename_error) +
+                         (renamed.empty() ? "" : " (its companion files were removed)"));
+    }
+    untrack_temp(file->slot_);
+    file->temp_.clear();
+    file->committed_ = true;
+    renamed.push_back(file);
+  }
 }
 
 }  // namespace subdiv::host

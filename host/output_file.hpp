@@ -4,13 +4,20 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
+#include <span>
 #include <string>
 
 namespace subdiv::host {
 
-// Installs the SIGINT / SIGTERM handlers: they remove the temporary file of the output being
-// written (if any) and exit with 128 + the signal number (130 / 143). Call once, early.
+// Installs the SIGINT / SIGTERM handlers: they remove the temporary files of every output being
+// written and exit with 128 + the signal number (130 / 143). Call once, early. The handler
+// tracks up to kMaxOpenOutputs temporary files at once (an output of several files, such as
+// .npy curves or raw with its sidecar, holds one per file); opening more throws RunTimeError.
 void install_signal_handlers();
+inline constexpr int kMaxOpenOutputs = 8;
+
+class OutputFile;
 
 class OutputFile {
  public:
@@ -28,14 +35,28 @@ class OutputFile {
   // Flushes, closes and renames the temporary file to the target; throws on any write error.
   void commit();
 
+  // Commits the files of one output together, in the order given (put the main file last):
+  // first every file is flushed and closed, and if any write failed, all are discarded and
+  // nothing is renamed; then the temporary files are renamed into place in order, with SIGINT
+  // and SIGTERM held back so that a signal cannot stop the renames half way (it takes effect
+  // right after). If a rename fails, the targets already renamed in this call are removed (so
+  // no file stays without its companions; an older version of them is gone all the same) and
+  // the rest discarded, then it throws.
+  static void commit_all(std::span<OutputFile* const> files);
+  static void commit_all(std::initializer_list<OutputFile*> files) {
+    commit_all(std::span<OutputFile* const>(files.begin(), files.size()));
+  }
+
  private:
   void discard() noexcept;
+  void close_stream();  // flushes and closes; discards and throws on a write error
 
   std::string path_;
   std::filesystem::path temp_;
   std::FILE* stream_ = nullptr;
   bool to_stdout_ = false;
   bool committed_ = false;
+  int slot_ = -1;  // the signal handler's slot of the temporary path
 };
 
 }  // namespace subdiv::host

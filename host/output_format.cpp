@@ -2,9 +2,13 @@
 
 #include <cctype>
 #include <filesystem>
+#include <stdexcept>
 
 #include "csv_writer.hpp"
+#include "npy.hpp"
 #include "obj_writer.hpp"
+#include "ply_writer.hpp"
+#include "raw_writer.hpp"
 #include "subdiv/error.hpp"
 #include "svg_writer.hpp"
 
@@ -12,20 +16,29 @@ namespace subdiv::host {
 
 namespace {
 
+constexpr const char* kFormatNames = "csv, svg, obj, npy, ply or raw";
+
 std::optional<Format> parse_format(std::string name) {
   for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   if (name == "csv") return Format::Csv;
   if (name == "svg") return Format::Svg;
   if (name == "obj") return Format::Obj;
+  if (name == "npy") return Format::Npy;
+  if (name == "ply") return Format::Ply;
+  if (name == "raw") return Format::Raw;
   return std::nullopt;
 }
+
+// The level a result writes (the last; all levels only in CSV).
+const CurveBatch& last_curves(const JobResult& result) { return result.curves.back(); }
+const PieceBatch& last_pieces(const JobResult& result) { return result.pieces.back(); }
 
 }  // namespace
 
 Format choose_format(const std::string& output, const std::optional<std::string>& format) {
   if (format) {
     if (const auto chosen = parse_format(*format)) return *chosen;
-    throw InputError("--format: expected csv, svg or obj, got '" + *format + "'");
+    throw InputError("--format: expected " + std::string(kFormatNames) + ", got '" + *format + "'");
   }
   if (output == "-") return Format::Csv;
   std::string extension = std::filesystem::path(output).extension().string();
@@ -33,7 +46,7 @@ Format choose_format(const std::string& output, const std::optional<std::string>
   if (const auto chosen = parse_format(extension)) return *chosen;
   throw InputError("-o " + output + ": cannot tell the format from the extension " +
                    (extension.empty() ? std::string("(none)") : "'." + extension + "'") +
-                   "; use .csv, .svg or .obj, or give --format");
+                   "; use .csv, .svg, .obj, .npy, .ply or .raw, or give --format");
 }
 
 const char* format_name(Format format) {
@@ -44,8 +57,100 @@ const char* format_name(Format format) {
       return "svg";
     case Format::Obj:
       return "obj";
+    case Format::Npy:
+      return "npy";
+    case Format::Ply:
+      return "ply";
+    case Format::Raw:
+      return "raw";
   }
   return "?";
+}
+
+std::vector<std::string> output_paths(const std::string& path, Format format, Family family) {
+  std::vector<std::string> paths{path};
+  if (format == Format::Npy && family == Family::Curves) {
+    if (path == "-")
+      throw InputError(
+          "-o -: npy curves need a file name (the offsets go to a second file, "
+          "out.offsets.npy)");
+    paths.push_back(npy_offsets_path(path));
+  } else if (format == Format::Raw) {
+    if (path == "-")
+      throw InputError("-o -: the raw format needs a file name (its JSON sidecar goes beside it)");
+    if (family == Family::Curves) paths.push_back(raw_offsets_path(path));
+    paths.push_back(raw_sidecar_path(path));
+  }
+  return paths;
+}
+
+OutputFiles::OutputFiles(const std::string& path, Format format, Family family) {
+  for (const std::string& name : output_paths(path, format, family))
+    files_.push_back(std::make_unique<OutputFile>(name));
+}
+
+std::string OutputFiles::label(std::size_t i) const {
+  return files_.at(i)->is_stdout() ? std::string("stdout") : files_.at(i)->path();
+}
+
+void OutputFiles::commit() {
+  std::vector<OutputFile*> order;
+  for (std::size_t i = 1; i < files_.size(); ++i) order.push_back(files_[i].get());
+  order.push_back(files_.front().get());  // the main file last
+  OutputFile::commit_all(order);
+}
+
+void write_result(const OutputFiles& files, Format format, const Job& job, const JobResult& result,
+                  const NumberSettings& numbers, bool all_levels) {
+  if (all_levels && format != Format::Csv)
+    throw InputError(std::string("--all-levels: only CSV output holds every level, not ") +
+                     format_name(format));
+  const bool curves = job.family == Family::Curves;
+  const Precision precision = numbers.precision;
+  switch (format) {
+    case Format::Csv:
+    case Format::Svg:
+    case Format::Obj:
+      write_result(files.stream(0), format, job, result, numbers.digits, all_levels);
+      return;
+    case Format::Npy:
+      if (curves)
+        write_curves_npy(files.stream(0), files.stream(1), last_curves(result), precision,
+                         files.label(0), files.label(1));
+      else
+        write_pieces_npy(files.stream(0), last_pieces(result), precision, files.label(0));
+      return;
+    case Format::Ply:
+      if (curves)
+        write_ply_curves(files.stream(0), last_curves(result), precision, files.label(0));
+      else
+        write_ply_pieces(files.stream(0), last_pieces(result), precision, files.label(0),
+                         job.bezier);
+      return;
+    case Format::Raw: {
+      const nlohmann::json extra = {
+          {"scheme", job.scheme_name()}, {"level", job.levels}, {"spec", job.label}};
+      const std::string data_name = std::filesystem::path(files.path(0)).filename().string();
+      const std::size_t sidecar = files.size() - 1;
+      if (curves) {
+        const CurveBatch& batch = last_curves(result);
+        write_raw_curves(files.stream(0), files.stream(1), batch, precision, files.label(0),
+                         files.label(1));
+        write_raw_sidecar(
+            files.stream(sidecar),
+            raw_curves_sidecar(batch, precision, data_name,
+                               std::filesystem::path(files.path(1)).filename().string(), extra),
+            files.label(sidecar));
+      } else {
+        const PieceBatch& batch = last_pieces(result);
+        write_raw_pieces(files.stream(0), batch, precision, files.label(0));
+        write_raw_sidecar(files.stream(sidecar),
+                          raw_pieces_sidecar(batch, precision, data_name, extra),
+                          files.label(sidecar));
+      }
+      return;
+    }
+  }
 }
 
 void write_result(std::FILE* out, Format format, const Job& job, const JobResult& result,
@@ -60,6 +165,9 @@ void write_result(std::FILE* out, Format format, const Job& job, const JobResult
     case Format::Obj:
       write_obj(out, job, result, digits);
       return;
+    default:
+      throw std::logic_error(std::string("write_result: ") + format_name(format) +
+                             " needs OutputFiles");
   }
 }
 

@@ -1,5 +1,7 @@
 #include "raw_writer.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <span>
 
@@ -48,12 +50,6 @@ void merge(nlohmann::json& into, const nlohmann::json& extra) {
 
 std::string file_name(const std::string& path) {
   return std::filesystem::path(path).filename().string();
-}
-
-void write_sidecar(const std::string& path, const nlohmann::json& sidecar, OutputFile& out) {
-  const std::string text = sidecar.dump(2) + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), out.stream()) != text.size())
-    throw RunTimeError("writing " + path + " failed");
 }
 
 void require_file(const std::string& path) {
@@ -109,6 +105,12 @@ nlohmann::json raw_pieces_sidecar(const PieceBatch& batch, Precision precision,
   return j;
 }
 
+void write_raw_sidecar(std::FILE* out, const nlohmann::json& sidecar, const std::string& label) {
+  const std::string text = sidecar.dump(2) + "\n";
+  if (std::fwrite(text.data(), 1, text.size(), out) != text.size())
+    throw RunTimeError("writing " + label + " failed: " + std::strerror(errno));
+}
+
 void write_raw_curves(std::FILE* data, std::FILE* offsets, const CurveBatch& batch,
                       Precision precision, const std::string& data_label,
                       const std::string& offsets_label) {
@@ -139,13 +141,11 @@ void save_raw_curves(const std::string& path, const CurveBatch& batch, Precision
   OutputFile offsets(offsets_path);
   OutputFile sidecar(sidecar_path);
   write_raw_curves(data.stream(), offsets.stream(), batch, precision, path, offsets_path);
-  write_sidecar(
-      sidecar_path,
+  write_raw_sidecar(
+      sidecar.stream(),
       raw_curves_sidecar(batch, precision, file_name(path), file_name(offsets_path), extra),
-      sidecar);
-  offsets.commit();
-  sidecar.commit();
-  data.commit();
+      sidecar_path);
+  OutputFile::commit_all({&offsets, &sidecar, &data});
 }
 
 void save_raw_pieces(const std::string& path, const PieceBatch& batch, Precision precision,
@@ -155,10 +155,9 @@ void save_raw_pieces(const std::string& path, const PieceBatch& batch, Precision
   OutputFile data(path);
   OutputFile sidecar(sidecar_path);
   write_raw_pieces(data.stream(), batch, precision, path);
-  write_sidecar(sidecar_path, raw_pieces_sidecar(batch, precision, file_name(path), extra),
-                sidecar);
-  sidecar.commit();
-  data.commit();
+  write_raw_sidecar(sidecar.stream(), raw_pieces_sidecar(batch, precision, file_name(path), extra),
+                    sidecar_path);
+  OutputFile::commit_all({&sidecar, &data});
 }
 
 }  // namespace subdiv::host

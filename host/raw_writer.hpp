@@ -35,6 +35,9 @@ nlohmann::json raw_pieces_sidecar(const PieceBatch& batch, Precision precision,
                                   const std::string& data_name,
                                   const nlohmann::json& extra = nlohmann::json::object());
 
+// A sidecar's text (indented JSON and a newline) to `out`; `label` names it in messages.
+void write_raw_sidecar(std::FILE* out, const nlohmann::json& sidecar, const std::string& label);
+
 // The data streams alone (no sidecar).
 void write_raw_curves(std::FILE* data, std::FILE* offsets, const CurveBatch& batch,
                       Precision precision, const std::string& data_label = "output",
@@ -43,7 +46,8 @@ void write_raw_pieces(std::FILE* data, const PieceBatch& batch, Precision precis
                       const std::string& label = "output");
 
 // Data, offsets (curves) and sidecar, each written atomically through OutputFile; the data file
-// is renamed into place last. `path` must be a file name, not "-" (InputError).
+// is renamed into place last (OutputFile::commit_all). `path` must be a file name, not "-"
+// (InputError).
 void save_raw_curves(const std::string& path, const CurveBatch& batch, Precision precision,
                      const nlohmann::json& extra = nlohmann::json::object());
 void save_raw_pieces(const std::string& path, const PieceBatch& batch, Precision precision,

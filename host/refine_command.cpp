@@ -53,7 +53,9 @@ int run_refine(const RefineCommand& command) {
   const MemoryLimit limit = resolve_memory_limit(engine.memory_limit);
   check_size(job, engine.precision, engine.backend, command.all_levels, limit.bytes, limit.source);
 
-  OutputFile output(command.output);  // before the run, so that a bad path fails early
+  // Before the run, so that a bad path fails early; every file of the output is a temporary
+  // one until the whole output is written.
+  OutputFiles output(command.output, format, job.family);
   Refiner refiner = make_refiner(engine);
   RefineOptions options;
   options.levels = job.levels;
@@ -62,8 +64,11 @@ int run_refine(const RefineCommand& command) {
   options.allow_non_affine = command.allow_non_affine;
   options.memory_limit = limit.bytes;
   const JobResult result = run_job(refiner, job, options);
-  write_result(output.stream(), format, job, result,
-               round_trip_digits(engine.precision, engine.backend), command.all_levels);
+  NumberSettings numbers;
+  numbers.digits = round_trip_digits(engine.precision, engine.backend);
+  // The binary formats hold the numbers as the job computed them: the CPU reference in double.
+  numbers.precision = engine.backend == Backend::Cpu ? Precision::F64 : engine.precision;
+  write_result(output, format, job, result, numbers, command.all_levels);
   output.commit();
   return 0;
 }

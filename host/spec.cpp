@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "json_field.hpp"
+#include "npy.hpp"
 #include "points_file.hpp"
 #include "read_text.hpp"
 #include "subdiv/error.hpp"
@@ -321,6 +322,87 @@ std::vector<double> read_curve_points(const Field& curve, const std::filesystem:
   return std::move(points.coords);
 }
 
+// A data file named by a spec field, resolved against the spec's folder.
+std::filesystem::path data_path(const Field& field, const std::filesystem::path& base_dir) {
+  const std::string name = field.string();
+  if (name.empty()) field.fail_expected("a .npy file name");
+  std::filesystem::path path(name);
+  if (path.is_relative()) path = base_dir / path;
+  return path;
+}
+
+// The open curves the mask cannot refine: N <= K - 2 points. `where` names the curve.
+void check_open_curve(std::size_t n, bool closed, const MaskScheme& mask, int levels,
+                      const Field& field, const std::string& where) {
+  const std::size_t k = static_cast<std::size_t>(mask.support());
+  if (closed || levels == 0 || k < 2 || n > k - 2) return;
+  field.fail(where + "an open curve needs at least " + std::to_string(k - 1) + " points for the " +
+             mask.name + " mask (support K = " + std::to_string(k) + ", so N > K - 2), got " +
+             std::to_string(n) + "; add points, close the curve or use levels 0");
+}
+
+// "batch": {"points": "p.npy", "offsets": "o.npy", "closed": "c.npy"}: the curves from .npy
+// files (npy.hpp). "closed" is optional: without it every curve is open.
+CurveBatch parse_batch(const Field& batch, const std::filesystem::path& base_dir,
+                       const MaskScheme& mask, int levels) {
+  batch.expect_object({"points", "offsets", "closed"},
+                      "a batch of .npy files {\"points\", \"offsets\", \"closed\" (optional: "
+                      "all open without it)}");
+  const Field points = batch.member("points", "a .npy file of [points, dim] float32 or float64");
+  const Field offsets =
+      batch.member("offsets",
+                   "a .npy file of [curves + 1] int64 offsets (curve c is rows offsets[c] .. "
+                   "offsets[c+1]-1 of \"points\")");
+  const std::optional<Field> closed = batch.optional_member("closed");
+  NpyCurveFiles files;
+  files.points = data_path(points, base_dir);
+  files.offsets = data_path(offsets, base_dir);
+  if (closed) files.closed = data_path(*closed, base_dir);
+  CurveBatch curves;
+  try {
+    curves = load_curve_batch(files);
+  } catch (const CurveFileError& e) {
+    switch (e.role()) {
+      case CurveFileError::Role::Points:
+        points.fail(e.what());
+      case CurveFileError::Role::Offsets:
+        offsets.fail(e.what());
+      case CurveFileError::Role::Closed:
+        closed.value_or(batch).fail(e.what());
+    }
+  }
+  for (std::size_t c = 0; c < curves.curve_count(); ++c)
+    check_open_curve(curves.curve_size(c), curves.closed[c] != 0, mask, levels, offsets,
+                     files.offsets.string() + ": curve " + std::to_string(c) + " (rows " +
+                         std::to_string(curves.offsets[c]) + " .. " +
+                         std::to_string(curves.offsets[c + 1] - 1) + "): ");
+  return curves;
+}
+
+// "pieces_file": "r.npy" holding [pieces, r, dim] float32 or float64.
+PieceBatch parse_pieces_file(const Field& file, const std::filesystem::path& base_dir,
+                             const IfsScheme& ifs, bool bezier) {
+  const std::filesystem::path path = data_path(file, base_dir);
+  PieceBatch batch;
+  try {
+    batch = read_pieces(path);
+  } catch (const InputError& e) {
+    file.fail(e.what());
+  }
+  if (batch.tuple_size != ifs.tuple_size) {
+    const int r = ifs.tuple_size;
+    file.fail(path.string() + ": shape (" + std::to_string(batch.piece_count()) + ", " +
+              std::to_string(batch.tuple_size) + ", " + std::to_string(batch.dim) +
+              "): expected pieces of " +
+              (bezier ? std::to_string(r) + " control points (a degree-" + std::to_string(r - 1) +
+                            " Bezier curve has degree + 1)"
+                      : std::to_string(r) +
+                            " points (the scheme's tuple size r = " + std::to_string(r) + ")") +
+              ", got " + std::to_string(batch.tuple_size));
+  }
+  return batch;
+}
+
 CurveBatch parse_curves(const Field& curves, const std::filesystem::path& base_dir,
                         const MaskScheme& mask, int levels) {
   const std::size_t count = curves.expect_array("a non-empty array of curves", 1);
@@ -335,17 +417,13 @@ CurveBatch parse_curves(const Field& curves, const std::filesystem::path& base_d
     coords[c] = read_curve_points(curve, base_dir, dimension);
   }
   batch.dim = dimension.dim;
-  const std::size_t k = static_cast<std::size_t>(mask.support());
   for (std::size_t c = 0; c < count; ++c) {
     const std::size_t n = coords[c].size() / static_cast<std::size_t>(batch.dim);
-    if (!closed[c] && levels > 0 && k >= 2 && n <= k - 2) {
-      const Field curve = curves[c];
-      Field(curve.json(), curve.file(),
-            curve.child_path(curve.has("points") ? "points" : "points_file"))
-          .fail("an open curve needs at least " + std::to_string(k - 1) + " points for the " +
-                mask.name + " mask (support K = " + std::to_string(k) + ", so N > K - 2), got " +
-                std::to_string(n) + "; add points, close the curve or use levels 0");
-    }
+    const Field curve = curves[c];
+    check_open_curve(n, closed[c], mask, levels,
+                     Field(curve.json(), curve.file(),
+                           curve.child_path(curve.has("points") ? "points" : "points_file")),
+                     "");
     batch.add_curve(coords[c], closed[c]);
   }
   return batch;
@@ -408,7 +486,9 @@ Job parse_spec_text(std::string_view text, const std::string& label,
     throw InputError(one_line(label + ": " + message + " (numbers must be finite)"));
   }
   const Field root(document, label);
-  root.expect_object({"version", "description", "scheme", "levels", "curves", "pieces"}, "a spec");
+  root.expect_object(
+      {"version", "description", "scheme", "levels", "curves", "batch", "pieces", "pieces_file"},
+      "a spec");
   if (const auto version = root.optional_member("version")) {
     if (!version->json().is_number_integer() || version->json().get<std::int64_t>() != 1)
       version->fail_expected("1 (the only spec version)");
@@ -435,16 +515,35 @@ Job parse_spec_text(std::string_view text, const std::string& label,
   }
 
   job.levels = parse_levels(root, job.family, options);
+  // Exactly one of two fields that give the same input; fails naming both when both are given.
+  const auto one_of = [&](const char* inline_key, const char* file_key) {
+    if (root.has(inline_key) && root.has(file_key))
+      root.fail(std::string("both \"") + inline_key + "\" and \"" + file_key + "\" given; \"" +
+                file_key + "\" replaces \"" + inline_key + "\", give one of them");
+    return root.has(file_key);
+  };
   if (job.family == Family::Curves) {
-    if (const auto pieces = root.optional_member("pieces"))
-      pieces->fail("not used by a curve scheme (\"" + type + "\"); curves go under \"curves\"");
-    job.curves =
-        parse_curves(root.member("curves", "an array of curves"), base_dir, job.mask, job.levels);
+    for (const char* key : {"pieces", "pieces_file"})
+      if (const auto field = root.optional_member(key))
+        field->fail("not used by a curve scheme (\"" + type +
+                    "\"); curves go under \"curves\" or \"batch\"");
+    if (one_of("curves", "batch"))
+      job.curves = parse_batch(root.member("batch", ""), base_dir, job.mask, job.levels);
+    else
+      job.curves = parse_curves(
+          root.member("curves", "an array of curves (or \"batch\": curves from .npy files)"),
+          base_dir, job.mask, job.levels);
   } else {
-    if (const auto curves = root.optional_member("curves"))
-      curves->fail("not used by a \"" + type +
-                   "\" scheme; its tuples of points go under \"pieces\"");
-    job.pieces = parse_pieces(root.member("pieces", "an array of pieces"), job.ifs, job.bezier);
+    for (const char* key : {"curves", "batch"})
+      if (const auto field = root.optional_member(key))
+        field->fail("not used by a \"" + type +
+                    "\" scheme; its tuples of points go under \"pieces\" or \"pieces_file\"");
+    if (one_of("pieces", "pieces_file"))
+      job.pieces = parse_pieces_file(root.member("pieces_file", ""), base_dir, job.ifs, job.bezier);
+    else
+      job.pieces = parse_pieces(
+          root.member("pieces", "an array of pieces (or \"pieces_file\": a .npy file)"), job.ifs,
+          job.bezier);
   }
   return job;
 }

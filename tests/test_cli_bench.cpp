@@ -1,0 +1,113 @@
+// subdiv bench as a smoke test: one small case through the real program, its table and its
+// JSON; the case list; an unknown case. No timing is checked.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace {
+
+using subdiv::test::CliResult;
+using subdiv::test::read_file;
+using subdiv::test::run_cli;
+using subdiv::test::temp_dir;
+
+TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
+  const auto dir = temp_dir();
+  const CliResult r = run_cli(
+      {"bench", "--quick", "--case", "bspline3-closed-d3-L4", "--runs", "2", "--json", "out.json"},
+      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.err, "");
+  // The ceilings, the table's header and the case's row, verified against the reference.
+  EXPECT_NE(r.out.find("memcpy, 1 thread"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("copy_buffer"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wall ms"), std::string::npos) << r.out;
+  const auto row = r.out.find("\nbspline3-closed-d3-L4 ");
+  ASSERT_NE(row, std::string::npos) << r.out;
+  const std::string line = r.out.substr(row + 1, r.out.find('\n', row + 1) - row - 1);
+  EXPECT_NE(line.find("full"), std::string::npos) << line;
+  EXPECT_NE(r.out.find("1 cases in"), std::string::npos) << r.out;
+
+  const nlohmann::json j = nlohmann::json::parse(read_file(dir / "out.json"));
+  for (const char* key : {"device", "driver", "build_type", "commit", "ceilings", "cases"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["device"].is_string());
+  for (const char* key : {"memcpy_gbps", "memcpy_all_cores_gbps", "copy_buffer_gbps",
+                          "copy_shader_gbps", "expand_shader_1to2_gbps"}) {
+    ASSERT_TRUE(j["ceilings"].contains(key)) << key;
+    EXPECT_GT(j["ceilings"][key].get<double>(), 0.0) << key;
+  }
+  ASSERT_EQ(j["cases"].size(), 1u);
+  const nlohmann::json& c = j["cases"][0];
+  for (const char* key : {"name",
+                          "scheme",
+                          "degree",
+                          "closed",
+                          "dim",
+                          "levels",
+                          "items",
+                          "points",
+                          "precision",
+                          "wall_ms",
+                          "wall_ms_min",
+                          "wall_ms_max",
+                          "gpu_ms",
+                          "mpts_per_s",
+                          "gbps",
+                          "ratio_to_copy_shader",
+                          "ratio_to_memcpy",
+                          "cpu_ms",
+                          "speedup",
+                          "verified"})
+    EXPECT_TRUE(c.contains(key)) << key;
+  EXPECT_EQ(c["name"], "bspline3-closed-d3-L4");
+  EXPECT_EQ(c["scheme"], "bspline");
+  EXPECT_EQ(c["degree"], 3);
+  EXPECT_EQ(c["closed"], true);
+  EXPECT_EQ(c["dim"], 3);
+  EXPECT_EQ(c["levels"], 4);
+  EXPECT_EQ(c["items"], 1);
+  EXPECT_EQ(c["precision"], "f32");
+  EXPECT_EQ(c["verified"], true);
+  EXPECT_EQ(c["verification"], "full");
+  EXPECT_EQ(c["runs"], 2);
+  // A closed curve doubles every level: 65536 control points give 2^20 points at L = 4.
+  EXPECT_EQ(c["points"], 1u << 20);
+  for (const char* key : {"wall_ms", "wall_ms_min", "wall_ms_max", "mpts_per_s", "gbps",
+                          "ratio_to_copy_shader", "ratio_to_memcpy", "cpu_ms", "speedup"})
+    EXPECT_GT(c[key].get<double>(), 0.0) << key;
+  EXPECT_LE(c["wall_ms_min"].get<double>(), c["wall_ms"].get<double>());
+  EXPECT_LE(c["wall_ms"].get<double>(), c["wall_ms_max"].get<double>());
+  EXPECT_LE(c["max_error"].get<double>(), c["tolerance"].get<double>());
+}
+
+TEST(CliBench, ListPrintsTheCaseNames) {
+  const CliResult r = run_cli({"bench", "--list"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* name :
+       {"bspline1-open-d2-L1", "bspline5-closed-d3-L8", "batch100k-bspline3-d2-L5",
+        "long-bspline3-d2-L5", "fourpoint-open-d2-L8", "sierpinski-L14", "fourthirds-matrix-L11",
+        "fourthirds-stacked-L11", "bezier3-10k-L8", "peer-cubic", "bspline3-open-d2-L8-f64",
+        "latency-100pts-L4", "cli-refine-small"})
+    EXPECT_NE(r.out.find(std::string(name) + " "), std::string::npos) << name;
+}
+
+TEST(CliBench, UnknownCaseIsBadInput) {
+  const CliResult r = run_cli({"bench", "--case", "no-such-case"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err,
+            "subdiv: error: --case no-such-case: no such case (subdiv bench --list prints the "
+            "names)\n");
+}
+
+TEST(CliBench, BadRunsIsBadInput) {
+  const CliResult r = run_cli({"bench", "--runs", "0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--runs"), std::string::npos) << r.err;
+}
+
+}  // namespace
