@@ -43,12 +43,12 @@ struct MaskLevelParams {
 struct IfsLevelParams {
   uint parent_first;  // first parent piece of this dispatch
   uint parent_count;
-  uint in_base;       // scalar index at which the input binding starts
-  uint out_base;      // scalar index at which the output binding starts
-  uint dim;           // 1..4
-  uint tuple_size;    // r
-  uint map_count;     // m
-  uint row_count;     // p: distinct new points per parent
+  uint in_base;     // scalar index at which the input binding starts
+  uint out_base;    // scalar index at which the output binding starts
+  uint dim;         // 1..4
+  uint tuple_size;  // r
+  uint map_count;   // m
+  uint row_count;   // p: distinct new points per parent
 };
 
 // Limits of the unrolled IFS kernel (ifs_unrolled.comp): weights (ROWS*R) and slots (M*R) are
@@ -60,8 +60,8 @@ struct IfsLevelParams {
 struct IfsUnrolledParams {
   uint group_first;  // first group of GROUP parents
   uint group_count;
-  uint in_base;      // scalar index at which the input binding starts
-  uint out_base;     // scalar index at which the output binding starts
+  uint in_base;   // scalar index at which the input binding starts
+  uint out_base;  // scalar index at which the output binding starts
 };
 
 #ifdef __cplusplus

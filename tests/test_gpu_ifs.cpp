@@ -34,14 +34,10 @@ IfsScheme random_scheme(std::mt19937_64& rng, int r, int m) {
 
 std::vector<IfsCase> ifs_cases(std::mt19937_64& rng) {
   return {
-      {IfsScheme::sierpinski(), 6},
-      {IfsScheme::four_thirds(true), 5},
-      {IfsScheme::four_thirds(false), 5},
-      {IfsScheme::bezier(3), 7},
-      {IfsScheme::bezier(2, 0.3), 6},
-      {IfsScheme::bezier(15), 4},
-      {random_scheme(rng, 16, 2), 3},
-      {random_scheme(rng, 2, 5), 4},
+      {IfsScheme::sierpinski(), 6},       {IfsScheme::four_thirds(true), 5},
+      {IfsScheme::four_thirds(false), 5}, {IfsScheme::bezier(3), 7},
+      {IfsScheme::bezier(2, 0.3), 6},     {IfsScheme::bezier(15), 4},
+      {random_scheme(rng, 16, 2), 3},     {random_scheme(rng, 2, 5), 4},
       {IfsScheme::sierpinski(), 0},
   };
 }
@@ -69,8 +65,8 @@ TEST_P(GpuIfs, RandomPiecesMatchReference) {
       ASSERT_EQ(result.levels.size(), cpu.size());
       for (std::size_t l = 0; l < cpu.size(); ++l) {
         ASSERT_EQ(result.levels[l].piece_count(), cpu[l].piece_count()) << "level " << l;
-        const double tol = tolerance(precision, static_cast<int>(l), c.scheme.growth(),
-                                     max_abs(input.coords));
+        const double tol =
+            tolerance(precision, static_cast<int>(l), c.scheme.growth(), max_abs(input.coords));
         EXPECT_LE(max_abs_diff(result.levels[l].coords, cpu[l].coords), tol) << "level " << l;
       }
     }

@@ -118,8 +118,8 @@ TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
       options.levels = 4;
       options.all_levels = true;
       const CurveResult whole = gpu().refine(scheme, input, options);
-      for (const auto& [range, groups] : {std::pair{"16K", "65535"}, std::pair{"1G", "3"},
-                                          std::pair{"24K", "2"}}) {
+      for (const auto& [range, groups] :
+           {std::pair{"16K", "65535"}, std::pair{"1G", "3"}, std::pair{"24K", "2"}}) {
         SCOPED_TRACE(std::string("storage range ") + range + ", workgroups " + groups +
                      ", degree " + std::to_string(degree) + ", dim " + std::to_string(dim));
         ScopedEnv r("SUBDIV_MAX_STORAGE_RANGE", range);
@@ -210,7 +210,7 @@ TEST_F(GpuTest, SummaryDescribesTheJobWithoutRunningIt) {
   const JobSummary summary = gpu().summarize(MaskScheme::bspline(3), input, options);
   ASSERT_EQ(summary.levels.size(), 3u);
   EXPECT_EQ(summary.levels[0].points, 5u);
-  EXPECT_EQ(summary.levels[1].points, 7u);   // 2N - 3
+  EXPECT_EQ(summary.levels[1].points, 7u);  // 2N - 3
   EXPECT_EQ(summary.levels[2].points, 11u);
   EXPECT_EQ(summary.levels[0].dispatches, 0u);
   EXPECT_EQ(summary.levels[1].dispatches, 1u);

@@ -69,7 +69,8 @@ TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
       CurveBatch batch = random_curves(rng, dim, 30, degree + 1, 300, 0.5);
       batch.add_curve(random_curves(rng, dim, 1, 5000, 5000, 0.0).coords, true);
       const PlanLimits limits = small_limits(6000, 5);
-      const MaskPlan plan = plan_mask(MaskScheme::bspline(degree), batch, 4, Precision::F32, limits);
+      const MaskPlan plan =
+          plan_mask(MaskScheme::bspline(degree), batch, 4, Precision::F32, limits);
       SCOPED_TRACE("degree " + std::to_string(degree) + ", dim " + std::to_string(dim));
       expect_chunks_cover(plan, limits);
       EXPECT_GT(plan.levels[4].chunks.size(), 10u);
@@ -104,7 +105,8 @@ TEST(IfsPlan, GroupsAndChunks) {
     for (const IfsChunk& c : plan.levels[l].chunks) {
       EXPECT_EQ(c.parent_first, next);
       EXPECT_EQ(c.parent_count % 2, 0u);
-      EXPECT_LE(c.parent_count * 3 * 3 * 2 * 4 + limits.binding_alignment, limits.max_binding_bytes);
+      EXPECT_LE(c.parent_count * 3 * 3 * 2 * 4 + limits.binding_alignment,
+                limits.max_binding_bytes);
       next += c.parent_count;
     }
     EXPECT_EQ(next, plan.levels[l - 1].device_pieces);

@@ -171,10 +171,14 @@ std::uint64_t parse_size(const std::string& text, const std::string& what) {
   }
   std::string suffix = text.substr(used);
   double scale = 1;
-  if (suffix == "K" || suffix == "k" || suffix == "KiB") scale = 1024.0;
-  else if (suffix == "M" || suffix == "m" || suffix == "MiB") scale = 1024.0 * 1024;
-  else if (suffix == "G" || suffix == "g" || suffix == "GiB") scale = 1024.0 * 1024 * 1024;
-  else if (!suffix.empty() && suffix != "B") used = 0;
+  if (suffix == "K" || suffix == "k" || suffix == "KiB")
+    scale = 1024.0;
+  else if (suffix == "M" || suffix == "m" || suffix == "MiB")
+    scale = 1024.0 * 1024;
+  else if (suffix == "G" || suffix == "g" || suffix == "GiB")
+    scale = 1024.0 * 1024 * 1024;
+  else if (!suffix.empty() && suffix != "B")
+    used = 0;
   if (used == 0 || !std::isfinite(value) || value <= 0 || value * scale > 1.8e19)
     throw InputError(what + ": expected a size such as 512M, 4G or 1048576, got '" + text + "'");
   return static_cast<std::uint64_t>(value * scale);
@@ -186,8 +190,8 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
   limits.max_groups = device.max_workgroup_count_x;
   // At least 32 bytes: the kernels index bindings as (d)vec4 arrays from their start.
   limits.binding_alignment = std::max<std::uint64_t>(device.min_storage_offset_alignment, 32);
-  limits.max_allocation = device.max_allocation_size ? device.max_allocation_size
-                                                     : limits.max_allocation;
+  limits.max_allocation =
+      device.max_allocation_size ? device.max_allocation_size : limits.max_allocation;
   limits.memory = device.device_memory;
   limits.local_size = std::min<std::uint32_t>(256, device.max_workgroup_size_x);
   lower_from_env("SUBDIV_MAX_STORAGE_RANGE", limits.max_binding_bytes);
@@ -206,9 +210,10 @@ MaskWindow mask_window(int support, int dim) {
   w.alignment = A;
   w.pre = round_up_to((support - 1) / 2, A);
   w.load = round_up_to(w.pre + SUBDIV_MASK_BLOCK / 2, A);
-  // Windows reach pre points before a curve's first block and load - pre past its last: the
-  // ghosts cover both with the overhang of a last block that rounds up to 8 (MATH in plan.cpp).
-  w.ghost = round_up_to(std::max(2 * w.pre, 2 * (w.load - w.pre) + SUBDIV_MASK_BLOCK), 8);
+  // A closed curve's blocks make outputs m = -G .. O+G-1 (and up to a block more). The next
+  // level's windows read inputs from -(G/2 + pre) to N + G/2 + load - pre - 1 (N = O), so the
+  // ghosts it needs are there when G >= 2 pre and G >= 2 (load - pre) - 2 = BLOCK - 2.
+  w.ghost = round_up_to(std::max(2 * w.pre, SUBDIV_MASK_BLOCK), 8);
   const int t = support > 2 ? (support - 2 + 2 * A - 1) / (2 * A) : 0;
   w.open_base = 2 * (support - 2) - 2 * A * t;
   w.open_offset = ((-(support - 2)) % A + A) % A;
@@ -282,8 +287,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
         const std::int64_t base = batch.closed[c] ? -w.ghost : w.open_base;
         const std::int64_t end = batch.closed[c] ? o + w.ghost : o + plan.support - 2;
         lp.block_base[c] = static_cast<std::int32_t>(base);
-        lp.blocks[c + 1] = lp.blocks[c] + static_cast<std::uint32_t>(
-                                              (end - base + SUBDIV_MASK_BLOCK - 1) / SUBDIV_MASK_BLOCK);
+        lp.blocks[c + 1] =
+            lp.blocks[c] +
+            static_cast<std::uint32_t>((end - base + SUBDIV_MASK_BLOCK - 1) / SUBDIV_MASK_BLOCK);
       }
     }
     plan.levels.push_back(std::move(lp));
@@ -298,7 +304,8 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     MaskLevelPlan& lp = plan.levels[level];
     mask_chunks(plan.levels[level - 1], lp, plan.closed, plan.support, plan.window, point_bytes,
                 limits);
-    const std::uint64_t entries = 4 * curves + lp.group_curves.size() + mask_entries;  // backend.cpp
+    const std::uint64_t entries =
+        4 * curves + lp.group_curves.size() + mask_entries;  // backend.cpp
     plan.table_entries = std::max(plan.table_entries, entries);
     bytes += round_up(entries * 4, 256);
   }
@@ -307,14 +314,15 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
                             " in one binding; the device binds at most " +
                             format_bytes(limits.max_binding_bytes),
                         plan.table_entries * 4);
-  for (const MaskLevelPlan& lp : plan.levels) bytes += round_up(lp.device_points * point_bytes, 256);
+  for (const MaskLevelPlan& lp : plan.levels)
+    bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;
   check_total(bytes, limits);
   return plan;
 }
 
-IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
-                 Precision precision, const PlanLimits& limits) {
+IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
+                 const PlanLimits& limits) {
   IfsPlan plan;
   plan.dim = batch.dim;
   plan.tuple_size = scheme.tuple_size;
@@ -332,7 +340,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
       users[static_cast<std::size_t>(scheme.maps[j][v])].push_back(
           static_cast<std::uint32_t>(j * plan.tuple_size + v));
   plan.slots.push_back(static_cast<std::uint32_t>(plan.row_count + 1));
-  for (const auto& u : users) plan.slots.push_back(plan.slots.back() + static_cast<std::uint32_t>(u.size()));
+  for (const auto& u : users)
+    plan.slots.push_back(plan.slots.back() + static_cast<std::uint32_t>(u.size()));
   for (const auto& u : users) plan.slots.insert(plan.slots.end(), u.begin(), u.end());
 
   {
@@ -351,8 +360,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
   const std::uint64_t group = static_cast<std::uint64_t>(std::max(plan.group, 1));
   std::uint64_t pieces = batch.piece_count();
   std::uint64_t device_pieces = round_up(pieces, group);
-  std::uint64_t bytes = round_up(plan.slots.size() * 4, 256) +
-                        round_up(scheme.rows.size() * plan.scalar_bytes, 256);
+  std::uint64_t bytes =
+      round_up(plan.slots.size() * 4, 256) + round_up(scheme.rows.size() * plan.scalar_bytes, 256);
   for (int level = 0; level <= levels; ++level) {
     if (level > 0) {
       if (pieces > std::numeric_limits<std::uint64_t>::max() / (m * piece_bytes * 4))
@@ -378,7 +387,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
                      : std::uint64_t{limits.max_groups} * limits.local_size /
                            static_cast<std::uint64_t>(plan.row_count);
   const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
-  if (cap < 1) throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
+  if (cap < 1)
+    throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
   for (int level = 1; level <= levels; ++level) {
     const std::uint64_t parents =
         plan.group > 0 ? plan.levels[level - 1].device_pieces : plan.levels[level - 1].pieces;

@@ -41,33 +41,37 @@ std::uint64_t parse_size(const std::string& text, const std::string& what);
 // more outputs of the periodic curve), an open curve's are slack that no valid output reads.
 // Curve data starts at positions that keep every window and block vec4-aligned.
 struct MaskWindow {
-  int alignment = 1;   // A = 4 / gcd(dim, 4): points per vec4-aligned step
-  int pre = 0;         // (K-1)/2 rounded up to A
-  int load = 0;        // pre + 4 rounded up to A
-  int ghost = 8;       // G, a multiple of 8
-  int open_base = 0;   // m0 of an open curve's block 0: 2(K-2) - 2A*ceil((K-2)/2A), even, <= K-2
-  int open_offset = 0; // an open curve's data starts this far (mod A) past an aligned slot: -(K-2) mod A
-  bool fast = true;    // K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
+  int alignment = 1;  // A = 4 / gcd(dim, 4): points per vec4-aligned step
+  int pre = 0;        // (K-1)/2 rounded up to A
+  int load = 0;       // pre + 4 rounded up to A
+  int ghost = 8;      // G, a multiple of 8
+  int open_base = 0;  // m0 of an open curve's block 0: 2(K-2) - 2A*ceil((K-2)/2A), even, <= K-2
+  int open_offset =
+      0;  // an open curve's data starts this far (mod A) past an aligned slot: -(K-2) mod A
+  bool fast = true;  // K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
 };
 MaskWindow mask_window(int support, int dim);
 
 // One dispatch of a mask level: a run of output blocks. Positions index the level buffers.
 struct MaskChunk {
   std::uint32_t block_first = 0, block_count = 0;
-  std::uint32_t groups_at = 0;  // this chunk's entries in MaskLevelPlan::group_curves
-  std::uint64_t in_first = 0, in_count = 0;    // input positions the chunk reads
+  std::uint32_t groups_at = 0;               // this chunk's entries in MaskLevelPlan::group_curves
+  std::uint64_t in_first = 0, in_count = 0;  // input positions the chunk reads
   std::uint64_t out_first = 0, out_count = 0;  // output positions it writes
 };
 
 struct MaskLevelPlan {
-  std::vector<std::uint32_t> offsets;  // the result's layout: curve c is offsets[c] .. offsets[c+1]-1
-  std::vector<std::uint32_t> starts;   // the device layout: curve c's point 0 is at position starts[c]
-  std::uint64_t points = 0;            // logical points (the result)
-  std::uint64_t device_points = 0;     // positions in the level buffer, slots and ghosts included
+  std::vector<std::uint32_t>
+      offsets;  // the result's layout: curve c is offsets[c] .. offsets[c+1]-1
+  std::vector<std::uint32_t>
+      starts;                       // the device layout: curve c's point 0 is at position starts[c]
+  std::uint64_t points = 0;         // logical points (the result)
+  std::uint64_t device_points = 0;  // positions in the level buffer, slots and ghosts included
   // How this level is made from the previous one (all empty for level 0):
-  std::vector<std::int32_t> block_base;     // per curve, m0 of its block 0 (-G closed, open_base open)
-  std::vector<std::uint32_t> blocks;        // curve c's output blocks: blocks[c] .. blocks[c+1]-1
-  std::vector<std::uint32_t> group_curves;  // per dispatch group its first curve, + a sentinel per chunk
+  std::vector<std::int32_t> block_base;  // per curve, m0 of its block 0 (-G closed, open_base open)
+  std::vector<std::uint32_t> blocks;     // curve c's output blocks: blocks[c] .. blocks[c+1]-1
+  std::vector<std::uint32_t>
+      group_curves;  // per dispatch group its first curve, + a sentinel per chunk
   std::vector<MaskChunk> chunks;
 
   std::uint32_t count(std::size_t c) const { return offsets[c + 1] - offsets[c]; }
@@ -112,8 +116,8 @@ struct IfsPlan {
 // CapacityError, with the bytes needed, for a job beyond the limits.
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
                    Precision precision, const PlanLimits& limits);
-IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
-                 Precision precision, const PlanLimits& limits);
+IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
+                 const PlanLimits& limits);
 
 // "1.5 GiB", "12.0 MiB", "512 B".
 std::string format_bytes(std::uint64_t bytes);

@@ -180,8 +180,8 @@ class Refiner::Impl {
     const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options));
     JobSummary summary = summary_base(plan.device_bytes);
     for (const MaskLevelPlan& lp : plan.levels)
-      summary.levels.push_back({lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes,
-                                lp.chunks.size()});
+      summary.levels.push_back(
+          {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.chunks.size()});
     return summary;
   }
 
@@ -281,13 +281,13 @@ Backend Refiner::backend() const { return impl_->backend(); }
 const DeviceInfo* Refiner::device() const { return impl_->device(); }
 ValidationReport Refiner::validation_report() const { return impl_->validation_report(); }
 
-CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves,
-                   const RefineOptions& options, const RefinerOptions& refiner) {
+CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves, const RefineOptions& options,
+                   const RefinerOptions& refiner) {
   return Refiner(refiner).refine(scheme, curves, options);
 }
 
-PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
-                   const RefineOptions& options, const RefinerOptions& refiner) {
+PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces, const RefineOptions& options,
+                   const RefinerOptions& refiner) {
   return Refiner(refiner).refine(scheme, pieces, options);
 }
 

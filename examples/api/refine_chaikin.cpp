@@ -1,12 +1,11 @@
 // Refines a closed square with Chaikin's corner cutting (the degree-2 B-spline) on the GPU
 // through the subdiv library, checks it against the CPU reference and prints the points.
-#include <subdiv/reference.hpp>
-#include <subdiv/refine.hpp>
-#include <subdiv/tolerance.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <subdiv/reference.hpp>
+#include <subdiv/refine.hpp>
+#include <subdiv/tolerance.hpp>
 
 int main() {
   try {

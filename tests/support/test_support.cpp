@@ -97,7 +97,6 @@ void GpuTest::TearDown() {
   EXPECT_EQ(after.warnings - before_.warnings, 0) << messages;
 }
 
-
 CliResult run_cli(const std::vector<std::string>& args, const std::filesystem::path& cwd,
                   const std::vector<std::string>& env) {
   const std::filesystem::path dir = temp_dir();

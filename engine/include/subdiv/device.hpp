@@ -24,8 +24,8 @@ struct DeviceInfo {
   std::uint64_t max_allocation_size = 0;
   std::uint64_t device_memory = 0;  // size of the largest DEVICE_LOCAL heap
   std::uint64_t min_storage_offset_alignment = 0;
-  double timestamp_period_ns = 0;   // 0 when the compute queue has no timestamps
-  bool compute = false;             // has a queue family with compute
+  double timestamp_period_ns = 0;  // 0 when the compute queue has no timestamps
+  bool compute = false;            // has a queue family with compute
 };
 
 // A device that was not chosen, and why ("no shaderFloat64", "name does not match 'nv'").

@@ -19,9 +19,9 @@ enum class Precision { F32, F64 };
 // How a Refiner finds and drives its device.
 struct RefinerOptions {
   Backend backend = Backend::Vulkan;
-  std::string device;       // "INDEX" or a name substring; empty: SUBDIV_DEVICE, else the default order
-  bool need_float64 = false;  // reject devices without shaderFloat64
-  bool validation = false;  // enable VK_LAYER_KHRONOS_validation (throws if it is missing)
+  std::string device;  // "INDEX" or a name substring; empty: SUBDIV_DEVICE, else the default order
+  bool need_float64 = false;     // reject devices without shaderFloat64
+  bool validation = false;       // enable VK_LAYER_KHRONOS_validation (throws if it is missing)
   bool sync_validation = false;  // also enable synchronization validation
   // Where the pipeline cache lives; empty: $XDG_CACHE_HOME/subdiv (or ~/.cache/subdiv); "-": none.
   std::string pipeline_cache_dir;
@@ -29,10 +29,10 @@ struct RefinerOptions {
 
 // One job's settings.
 struct RefineOptions {
-  int levels = 1;                        // 0..64; 0 returns the input
-  Precision precision = Precision::F32;  // F64 needs shaderFloat64 on Vulkan
-  bool all_levels = false;               // return every level, the input first
-  bool allow_non_affine = false;         // accept masks / maps that are not affine
+  int levels = 1;                             // 0..64; 0 returns the input
+  Precision precision = Precision::F32;       // F64 needs shaderFloat64 on Vulkan
+  bool all_levels = false;                    // return every level, the input first
+  bool allow_non_affine = false;              // accept masks / maps that are not affine
   std::optional<std::uint64_t> memory_limit;  // bytes the job may hold (device and host)
 };
 
@@ -81,8 +81,8 @@ class PreparedJob {
   ~PreparedJob();
 
   RunTiming run();
-  CurveResult curves() const;  // after run(), for a mask job: the returned levels
-  PieceResult pieces() const;  // after run(), for an IFS job
+  CurveResult curves() const;          // after run(), for a mask job: the returned levels
+  PieceResult pieces() const;          // after run(), for an IFS job
   std::uint64_t device_bytes() const;  // what the job holds on the device
 
   class Impl;
@@ -95,8 +95,8 @@ class PreparedJob {
 // One measured ceiling of the device: what a trivial kernel or a copy reaches, counting the
 // bytes read plus the bytes written.
 struct DeviceCeiling {
-  std::string name;  // "copy_shader_4_vec4_contiguous", "expand_shader", "copy_buffer", ...
-  double gbps = 0;   // from the median wall time of the runs
+  std::string name;     // "copy_shader_4_vec4_contiguous", "expand_shader", "copy_buffer", ...
+  double gbps = 0;      // from the median wall time of the runs
   double gpu_gbps = 0;  // from the median timestamp interval (0 without timestamps)
 };
 

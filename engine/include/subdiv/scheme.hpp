@@ -27,11 +27,12 @@ struct MaskScheme {
 };
 
 // A tuple IFS in stacked form: every map's piece is made of rows of one p x r matrix.
-// The matrix form (m matrices r x r) is the stacked form with p = m*r and map j = rows j*r..j*r+r-1.
+// The matrix form (m matrices r x r) is the stacked form with p = m*r and map j = rows
+// j*r..j*r+r-1.
 struct IfsScheme {
-  int tuple_size = 3;                 // r: points per piece (2..16)
-  std::vector<double> rows;           // p x r, row-major: new point q = sum_j rows[q][j] * parent_j
-  std::vector<std::vector<int>> maps; // m lists of r row indices: map j's piece, in vertex order
+  int tuple_size = 3;        // r: points per piece (2..16)
+  std::vector<double> rows;  // p x r, row-major: new point q = sum_j rows[q][j] * parent_j
+  std::vector<std::vector<int>> maps;  // m lists of r row indices: map j's piece, in vertex order
   std::string name;
 
   // m matrices of r x r (each row-major, flattened), all over `denominator`.

@@ -1,7 +1,7 @@
 #include "vulkan/backend.hpp"
 
-#include <cstddef>
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 
 #include "kernel_params.h"
@@ -89,7 +89,9 @@ struct MaskTable {
   std::vector<std::uint32_t> entries;
   std::uint32_t curves_at = 0, groups_at = 0, mask_at = 0;
 
-  std::uint32_t record(std::size_t c, int field) const { return entries[curves_at + 4 * c + field]; }
+  std::uint32_t record(std::size_t c, int field) const {
+    return entries[curves_at + 4 * c + field];
+  }
 };
 
 MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) {
@@ -171,8 +173,8 @@ void store_input(void* target, const CurveBatch& input, const MaskPlan& plan) {
 }
 
 std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan> shared_plan,
-                                                  const MaskScheme& scheme,
-                                                  const CurveBatch& input, bool all_levels) {
+                                                  const MaskScheme& scheme, const CurveBatch& input,
+                                                  bool all_levels) {
   const MaskPlan& plan = *shared_plan;
   const PlanLimits lim = limits();
   // Two pipelines: one reads a batch's curves from the table, one takes a single curve's record
@@ -181,8 +183,8 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   const Kernel* pipelines[2] = {nullptr, nullptr};  // [single, batch]
   auto pipeline = [&](bool batch) -> const Kernel& {
     if (!pipelines[batch])
-      pipelines[batch] = &kernel(name, 3, sizeof(gpu::MaskLevelParams),
-                                 mask_specialization(plan, scheme, batch));
+      pipelines[batch] =
+          &kernel(name, 3, sizeof(gpu::MaskLevelParams), mask_specialization(plan, scheme, batch));
     return *pipelines[batch];
   };
   const std::uint32_t local = lim.local_size;
@@ -222,8 +224,10 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
       gpu::MaskLevelParams p{};
       Dispatch d;
       d.bindings = {
-          bind_elements(set, points[l - 1], c.in_first * dim, c.in_count * dim, S, align, &p.in_base),
-          bind_elements(set, points[l], c.out_first * dim, c.out_count * dim, S, align, &p.out_base),
+          bind_elements(set, points[l - 1], c.in_first * dim, c.in_count * dim, S, align,
+                        &p.in_base),
+          bind_elements(set, points[l], c.out_first * dim, c.out_count * dim, S, align,
+                        &p.out_base),
           bind_elements(set, tables[l], 0, t.entries.size(), 4, align, &table_base),
       };
       p.block_first = c.block_first;
@@ -293,9 +297,9 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   std::vector<std::size_t> points;
   for (int l = 0; l <= last; ++l) {
     const bool returned = l == last || all_levels;
-    points.push_back(
-        buffers.add(plan.levels[l].device_pieces * r * dim * S, l == 0, returned));
-    if (returned) job->outputs_.push_back({points.back(), nullptr, plan.levels[l].pieces * r * dim});
+    points.push_back(buffers.add(plan.levels[l].device_pieces * r * dim * S, l == 0, returned));
+    if (returned)
+      job->outputs_.push_back({points.back(), nullptr, plan.levels[l].pieces * r * dim});
   }
   const std::size_t rows = unrolled ? 0 : buffers.add(scheme.rows.size() * S, true, false);
   const std::size_t slots = unrolled ? 0 : buffers.add(plan.slots.size() * 4, true, false);
@@ -345,8 +349,8 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
         p.map_count = static_cast<std::uint32_t>(plan.map_count);
         p.row_count = static_cast<std::uint32_t>(plan.row_count);
         d.push = as_push(p);
-        d.groups = groups_for(c.parent_count * static_cast<std::uint64_t>(plan.row_count),
-                              k.local_size());
+        d.groups =
+            groups_for(c.parent_count * static_cast<std::uint64_t>(plan.row_count), k.local_size());
       }
       level.push_back(std::move(d));
     }
@@ -370,9 +374,8 @@ CurveResult DeviceJob::curves() const {
     batch.coords.resize(o.curves->points * dim);
     const auto* device = static_cast<const std::byte*>(buffers_.host_pointer(o.buffer));
     for (std::size_t c = 0; c < closed_.size(); ++c) {
-      const std::vector<double> curve =
-          load(device + o.curves->starts[c] * dim * scalar_bytes_, o.curves->count(c) * dim,
-               scalar_bytes_);
+      const std::vector<double> curve = load(device + o.curves->starts[c] * dim * scalar_bytes_,
+                                             o.curves->count(c) * dim, scalar_bytes_);
       std::copy(curve.begin(), curve.end(), batch.coords.begin() + batch.offsets[c] * dim);
     }
     result.levels.push_back(std::move(batch));

@@ -25,7 +25,8 @@ class DeviceJob {
 
  private:
   friend class VulkanBackend;
-  DeviceJob(const Context& context, const PlanLimits& limits) : buffers_(context, limits.max_allocation) {}
+  DeviceJob(const Context& context, const PlanLimits& limits)
+      : buffers_(context, limits.max_allocation) {}
 
   struct Output {
     std::size_t buffer = 0;

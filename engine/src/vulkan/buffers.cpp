@@ -70,12 +70,13 @@ void BufferSet::allocate() {
         bool visible = false;
         const Entry& e = entries_[i];
         if (memory_type(e.requirements.memoryTypeBits, e.kind, &visible) != type) continue;
-        const VkDeviceSize offset =
-            (size + e.requirements.alignment - 1) / e.requirements.alignment * e.requirements.alignment;
+        const VkDeviceSize offset = (size + e.requirements.alignment - 1) /
+                                    e.requirements.alignment * e.requirements.alignment;
         if (!block.empty() && offset + e.requirements.size > max_allocation_) continue;
         if (e.requirements.size > max_allocation_)
           throw CapacityError("a buffer of " + format_bytes(e.requirements.size) +
-                                  " exceeds the allocation limit of " + format_bytes(max_allocation_),
+                                  " exceeds the allocation limit of " +
+                                  format_bytes(max_allocation_),
                               e.requirements.size);
         block.push_back({i, offset});
         placed[i] = true;
@@ -88,10 +89,12 @@ void BufferSet::allocate() {
       Block b;
       b.memory = make_memory(context_->device(), info);
       if (host_visible)
-        SUBDIV_VK_CHECK(vkMapMemory(context_->device(), b.memory.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped));
+        SUBDIV_VK_CHECK(
+            vkMapMemory(context_->device(), b.memory.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped));
       for (const Placement& p : block) {
         Entry& e = entries_[p.entry];
-        SUBDIV_VK_CHECK(vkBindBufferMemory(context_->device(), e.buffer.get(), b.memory.get(), p.offset));
+        SUBDIV_VK_CHECK(
+            vkBindBufferMemory(context_->device(), e.buffer.get(), b.memory.get(), p.offset));
         if (b.mapped) e.mapped = static_cast<std::byte*>(b.mapped) + p.offset;
       }
       blocks_.push_back(std::move(b));

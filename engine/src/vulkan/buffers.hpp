@@ -20,8 +20,8 @@ struct Copy {
 };
 
 enum class MemoryKind {
-  Device,    // where kernels read and write; host-visible on UMA devices such as lavapipe
-  Staging,   // host-visible and coherent, for uploads and readbacks through vkCmdCopyBuffer
+  Device,   // where kernels read and write; host-visible on UMA devices such as lavapipe
+  Staging,  // host-visible and coherent, for uploads and readbacks through vkCmdCopyBuffer
 };
 
 class BufferSet {
@@ -55,7 +55,7 @@ class BufferSet {
 
   const Context* context_;
   VkDeviceSize max_allocation_;
-  std::vector<Block> blocks_;    // declared first: buffers are destroyed before their memory
+  std::vector<Block> blocks_;  // declared first: buffers are destroyed before their memory
   std::vector<Entry> entries_;
 };
 

@@ -52,7 +52,8 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
   // One level of dispatches over chunks that respect the binding range and group count.
   auto record = [&](const Kernel& k, std::uint64_t per_invocation, std::uint64_t out_factor) {
     const std::uint64_t by_range = limits.max_binding_bytes / (16 * out_factor);
-    const std::uint64_t by_groups = std::uint64_t{limits.max_groups} * k.local_size() * per_invocation;
+    const std::uint64_t by_groups =
+        std::uint64_t{limits.max_groups} * k.local_size() * per_invocation;
     const std::uint64_t chunk = std::max<std::uint64_t>(1, std::min(by_range, by_groups)) / 16 * 16;
     Recording recording{{}, {{}}, {}};
     std::uint32_t base = 0;
@@ -64,8 +65,8 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
       const auto n = static_cast<std::uint32_t>(count);
       d.push.resize(sizeof n);
       std::memcpy(d.push.data(), &n, sizeof n);
-      d.groups = static_cast<std::uint32_t>(
-          (count + k.local_size() * per_invocation - 1) / (k.local_size() * per_invocation));
+      d.groups = static_cast<std::uint32_t>((count + k.local_size() * per_invocation - 1) /
+                                            (k.local_size() * per_invocation));
       recording.levels[0].push_back(std::move(d));
     }
     return RecordedJob(context, k, set, recording);
@@ -77,9 +78,9 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
       spec.set(1, per).set(2, contiguous);
       const Kernel& k = backend.kernel("copy_f32", 2, 4, spec);
       RecordedJob job = record(k, per, 1);
-      results.push_back(ceiling("copy_shader_" + std::to_string(per) + "_vec4_" +
-                                    (contiguous ? "contiguous" : "strided"),
-                                2 * bytes, median_of_runs(job, runs)));
+      results.push_back(ceiling(
+          "copy_shader_" + std::to_string(per) + "_vec4_" + (contiguous ? "contiguous" : "strided"),
+          2 * bytes, median_of_runs(job, runs)));
     }
   {
     Specialization spec;

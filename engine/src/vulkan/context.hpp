@@ -30,8 +30,8 @@ DeviceInfo describe(VkPhysicalDevice device, int index);
 // Counts validation warnings and errors delivered to a debug-utils messenger.
 class ValidationCounter {
  public:
-  void record(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-              VkDebugUtilsMessageTypeFlagsEXT type, const char* message);
+  void record(VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT type,
+              const char* message);
   ValidationReport report() const;
 
  private:

@@ -34,7 +34,8 @@ Binding bind_elements(const BufferSet& buffers, std::size_t buffer, std::uint64_
   Binding b;
   b.buffer = buffer;
   b.offset = offset;
-  b.range = std::min<std::uint64_t>(end, std::max<std::uint64_t>(buffers.size(buffer), 16)) - offset;
+  b.range =
+      std::min<std::uint64_t>(end, std::max<std::uint64_t>(buffers.size(buffer), 16)) - offset;
   return b;
 }
 
@@ -43,7 +44,8 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
     : context_(&context) {
   const VkDevice device = context.device();
   std::uint32_t dispatch_count = 0;
-  for (const auto& level : recording.levels) dispatch_count += static_cast<std::uint32_t>(level.size());
+  for (const auto& level : recording.levels)
+    dispatch_count += static_cast<std::uint32_t>(level.size());
 
   VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool_info.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
@@ -59,7 +61,8 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
   // One descriptor set per dispatch, all from one pool that lives as long as this job.
   std::vector<VkDescriptorSet> sets(dispatch_count);
   if (dispatch_count > 0) {
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, dispatch_count * kernel.bindings()};
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                              dispatch_count * kernel.bindings()};
     VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     info.maxSets = dispatch_count;
     info.poolSizeCount = 1;
@@ -78,8 +81,8 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
     for (const auto& level : recording.levels)
       for (const Dispatch& d : level) {
         for (std::uint32_t b = 0; b < d.bindings.size(); ++b) {
-          infos.push_back({buffers.buffer(d.bindings[b].buffer), d.bindings[b].offset,
-                           d.bindings[b].range});
+          infos.push_back(
+              {buffers.buffer(d.bindings[b].buffer), d.bindings[b].offset, d.bindings[b].range});
           VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
           w.dstSet = sets[s];
           w.dstBinding = b;
@@ -110,8 +113,7 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
     memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   }
-  if (timestamps)
-    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
+  if (timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), 0);
   VkPipeline bound = VK_NULL_HANDLE;
   std::size_t s = 0;
   for (const auto& level : recording.levels) {
@@ -119,8 +121,8 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
       const VkPipeline pipeline = d.kernel ? d.kernel->pipeline() : kernel.pipeline();
       if (pipeline != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
       bound = pipeline;
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &sets[s++],
-                              0, nullptr);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1,
+                              &sets[s++], 0, nullptr);
       vkCmdPushConstants(cmd, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                          static_cast<std::uint32_t>(d.push.size()), d.push.data());
       vkCmdDispatch(cmd, d.groups, 1, 1);
@@ -129,8 +131,7 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
     memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   }
-  if (timestamps)
-    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
+  if (timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
   if (!recording.downloads.empty()) {
     memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                    VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,

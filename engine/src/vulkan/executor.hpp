@@ -31,8 +31,8 @@ Binding bind_elements(const BufferSet& buffers, std::size_t buffer, std::uint64_
 struct Dispatch {
   const Kernel* kernel = nullptr;  // a specialization of the job's kernel (same layout); null: it
   std::vector<Binding> bindings;   // one per binding of the kernel, in order
-  std::vector<std::byte> push;    // the kernel's parameter struct
-  std::uint32_t groups = 0;       // workgroups along x
+  std::vector<std::byte> push;     // the kernel's parameter struct
+  std::uint32_t groups = 0;        // workgroups along x
 };
 
 struct Recording {

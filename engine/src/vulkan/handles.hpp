@@ -43,12 +43,10 @@ class DeviceObject {
   T handle_ = VK_NULL_HANDLE;
 };
 
-#define SUBDIV_DEVICE_OBJECT(Name, VkType, destroy)                              \
-  struct Name##Destroy {                                                         \
-    void operator()(VkDevice device, VkType handle) const {                      \
-      destroy(device, handle, nullptr);                                          \
-    }                                                                            \
-  };                                                                             \
+#define SUBDIV_DEVICE_OBJECT(Name, VkType, destroy)                                             \
+  struct Name##Destroy {                                                                        \
+    void operator()(VkDevice device, VkType handle) const { destroy(device, handle, nullptr); } \
+  };                                                                                            \
   using Name = DeviceObject<VkType, Name##Destroy>;
 
 SUBDIV_DEVICE_OBJECT(Buffer, VkBuffer, vkDestroyBuffer)

@@ -18,7 +18,8 @@ std::string Specialization::key() const {
   for (const VkSpecializationMapEntry& e : entries_) {
     std::uint64_t value = 0;
     std::memcpy(&value, data_.data() + e.offset, e.size);
-    std::snprintf(text, sizeof text, "/%u=%llx", e.constantID, static_cast<unsigned long long>(value));
+    std::snprintf(text, sizeof text, "/%u=%llx", e.constantID,
+                  static_cast<unsigned long long>(value));
     key += text;
   }
   return key;
