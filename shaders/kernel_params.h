@@ -20,15 +20,15 @@ using uint = std::uint32_t;
 // engine/src/plan.hpp, MaskWindow, for the layout). Positions index the level buffers; *_base
 // give the scalar at which each binding starts, since bindings begin at aligned offsets. The
 // level's table (one uint buffer) holds at curves_at, per curve, (input point 0's position,
-// output m = 0's position, m0 of block 0 as a signed int, first block), then each dispatch
-// group's first curve (at groups_at), then the mask's bits (at mask_at).
+// output m = 0's position, m0 of block 0 as a signed int, first block), then the mask's bits
+// (at mask_at); a second buffer holds each block's curve.
 struct MaskLevelParams {
   uint block_first;  // first output block of this dispatch (index within the level)
   uint block_count;  // blocks, one per invocation
   uint in_base;      // scalar index at which the input binding starts
   uint out_base;     // scalar index at which the output binding starts
   uint curves_at;    // table entry of the per-curve records
-  uint groups_at;    // table entry of this dispatch's first group's first curve
+  uint blocks_base;  // block index at which the block-curve binding starts
   uint mask_at;      // table entry of the mask (float bits, or a double as two uints)
   // The record of the dispatch's curve when it works on a single one (long curves): then no
   // invocation reads the table (the pipeline is specialised with BATCH = false).

@@ -48,6 +48,8 @@ layout(push_constant) uniform Push { MaskLevelParams p; };
 layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
 layout(std430, set = 0, binding = 1) writeonly buffer Out { VEC4 out_vecs[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Table { uint table[]; };
+layout(std430, set = 0, binding = 2) readonly buffer TableRecords { uvec4 records[]; };
+layout(std430, set = 0, binding = 3) readonly buffer BlockCurves { uint block_curve[]; };
 // The same bindings seen as scalars, for masks too long to unroll.
 layout(std430, set = 0, binding = 0) readonly buffer InScalars { SCALAR in_s[]; };
 layout(std430, set = 0, binding = 1) writeonly buffer OutScalars { SCALAR out_s[]; };
@@ -114,17 +116,8 @@ void main() {
 
   uvec4 curve = uvec4(p.curve_in_start, p.curve_out_origin, p.curve_block_base,
                       p.curve_first_block);
-  if (BATCH) {
-    // The curve holding block b, searched between this group's first curve and the next's.
-    uint lo = table[p.groups_at + gl_WorkGroupID.x];
-    uint hi = table[p.groups_at + gl_WorkGroupID.x + 1u] + 1u;
-    while (hi - lo > 1u) {
-      const uint mid = (lo + hi) / 2u;
-      if (table[p.curves_at + 4u * mid + 3u] <= b) lo = mid; else hi = mid;
-    }
-    const uint at = p.curves_at + 4u * lo;
-    curve = uvec4(table[at], table[at + 1u], table[at + 2u], table[at + 3u]);
-  }
+  if (BATCH)  // the block's curve, then its record: two loads, no search
+    curve = records[p.curves_at / 4u + block_curve[b - p.blocks_base]];
   // m0 of this block; positions wrap as uints but land inside the curve's slot.
   const int m0 = int(curve.z) + BLOCK * int(b - curve.w);
   const uint window = curve.x + uint(m0 / 2 - PRE);

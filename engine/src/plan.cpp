@@ -95,7 +95,7 @@ BlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, std::s
 }
 
 // Cuts the making of `out` from `in` into dispatches of whole blocks, each as long as the
-// binding range and the group-count limit allow, and fills out.group_curves.
+// binding range and the group-count limit allow.
 void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
                  const std::vector<std::uint32_t>& closed, int support, const MaskWindow& w,
                  std::uint64_t point_bytes, const PlanLimits& limits) {
@@ -151,10 +151,8 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
     chunk.in_count = static_cast<std::uint64_t>(g.window(q_last) + w.load - in_first);
     chunk.out_first = static_cast<std::uint64_t>(out_first);
     chunk.out_count = static_cast<std::uint64_t>(g.output(q_last) + B - out_first);
-    chunk.groups_at = static_cast<std::uint32_t>(out.group_curves.size());
-    for (std::uint64_t b = chunk.block_first; b <= last; b += limits.local_size)
-      out.group_curves.push_back(static_cast<std::uint32_t>(curve_of_block(out.blocks, b)));
-    out.group_curves.push_back(static_cast<std::uint32_t>(c_last));  // the sentinel
+    chunk.first_curve = static_cast<std::uint32_t>(curve_of_block(out.blocks, chunk.block_first));
+    chunk.last_curve = static_cast<std::uint32_t>(c_last);
     out.chunks.push_back(chunk);
   }
 }
@@ -304,10 +302,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     MaskLevelPlan& lp = plan.levels[level];
     mask_chunks(plan.levels[level - 1], lp, plan.closed, plan.support, plan.window, point_bytes,
                 limits);
-    const std::uint64_t entries =
-        4 * curves + lp.group_curves.size() + mask_entries;  // backend.cpp
+    const std::uint64_t entries = 4 * curves + mask_entries;  // see backend.cpp
     plan.table_entries = std::max(plan.table_entries, entries);
-    bytes += round_up(entries * 4, 256);
+    bytes += round_up(entries * 4, 256) + round_up(lp.blocks.back() * 4, 256);  // + block curves
   }
   if (plan.table_entries * 4 > limits.max_binding_bytes)
     throw CapacityError("the batch's curve table needs " + format_bytes(plan.table_entries * 4) +

@@ -55,9 +55,9 @@ MaskWindow mask_window(int support, int dim);
 // One dispatch of a mask level: a run of output blocks. Positions index the level buffers.
 struct MaskChunk {
   std::uint32_t block_first = 0, block_count = 0;
-  std::uint32_t groups_at = 0;               // this chunk's entries in MaskLevelPlan::group_curves
-  std::uint64_t in_first = 0, in_count = 0;  // input positions the chunk reads
-  std::uint64_t out_first = 0, out_count = 0;  // output positions it writes
+  std::uint32_t first_curve = 0, last_curve = 0;  // the curves its blocks belong to
+  std::uint64_t in_first = 0, in_count = 0;       // input positions the chunk reads
+  std::uint64_t out_first = 0, out_count = 0;     // output positions it writes
 };
 
 struct MaskLevelPlan {
@@ -70,8 +70,6 @@ struct MaskLevelPlan {
   // How this level is made from the previous one (all empty for level 0):
   std::vector<std::int32_t> block_base;  // per curve, m0 of its block 0 (-G closed, open_base open)
   std::vector<std::uint32_t> blocks;     // curve c's output blocks: blocks[c] .. blocks[c+1]-1
-  std::vector<std::uint32_t>
-      group_curves;  // per dispatch group its first curve, + a sentinel per chunk
   std::vector<MaskChunk> chunks;
 
   std::uint32_t count(std::size_t c) const { return offsets[c + 1] - offsets[c]; }

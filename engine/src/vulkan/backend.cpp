@@ -84,10 +84,10 @@ const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindi
 }
 
 // The table of one mask level (see MaskLevelParams): per curve (input point 0, output m = 0,
-// m0 of block 0, first block), each chunk's group curves, the mask's bits.
+// m0 of block 0, first block), then the mask's bits.
 struct MaskTable {
   std::vector<std::uint32_t> entries;
-  std::uint32_t curves_at = 0, groups_at = 0, mask_at = 0;
+  std::uint32_t curves_at = 0, mask_at = 0;
 
   std::uint32_t record(std::size_t c, int field) const {
     return entries[curves_at + 4 * c + field];
@@ -106,8 +106,6 @@ MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) 
     e.insert(e.end(), {in.starts[c], static_cast<std::uint32_t>(out.starts[c] - shift),
                        static_cast<std::uint32_t>(out.block_base[c]), out.blocks[c]});
   }
-  t.groups_at = static_cast<std::uint32_t>(e.size());
-  e.insert(e.end(), out.group_curves.begin(), out.group_curves.end());
   t.mask_at = static_cast<std::uint32_t>(e.size());
   for (double s : scheme.coefficients) {
     std::uint32_t bits[2];
@@ -184,7 +182,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   auto pipeline = [&](bool batch) -> const Kernel& {
     if (!pipelines[batch])
       pipelines[batch] =
-          &kernel(name, 3, sizeof(gpu::MaskLevelParams), mask_specialization(plan, scheme, batch));
+          &kernel(name, 4, sizeof(gpu::MaskLevelParams), mask_specialization(plan, scheme, batch));
     return *pipelines[batch];
   };
   const std::uint32_t local = lim.local_size;
@@ -194,7 +192,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
 
   std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim));
   StagedBuffers& buffers = job->buffers_;
-  std::vector<std::size_t> points, tables;
+  std::vector<std::size_t> points, tables, block_curves;
   std::vector<MaskTable> table_data(plan.levels.size());
   for (int l = 0; l <= last; ++l) {
     const bool returned = l == last || all_levels;
@@ -202,15 +200,25 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
     if (l > 0) {
       table_data[l] = mask_table(plan, l, scheme);
       tables.push_back(buffers.add(table_data[l].entries.size() * 4, true, false));
+      block_curves.push_back(buffers.add(plan.levels[l].blocks.back() * 4, true, false));
     } else {
       tables.push_back(0);
+      block_curves.push_back(0);
     }
     if (returned) job->outputs_.push_back({points.back(), &plan.levels[l]});
   }
   buffers.allocate();
 
   store_input(buffers.host_pointer(points[0]), input, plan);
-  for (int l = 1; l <= last; ++l) store_u32(buffers.host_pointer(tables[l]), table_data[l].entries);
+  for (int l = 1; l <= last; ++l) {
+    store_u32(buffers.host_pointer(tables[l]), table_data[l].entries);
+    const MaskLevelPlan& lp = plan.levels[l];
+    std::vector<std::uint32_t> owner(lp.blocks.back());
+    for (std::size_t c = 0; c + 1 < lp.blocks.size(); ++c)
+      std::fill(owner.begin() + lp.blocks[c], owner.begin() + lp.blocks[c + 1],
+                static_cast<std::uint32_t>(c));
+    store_u32(buffers.host_pointer(block_curves[l]), owner);
+  }
 
   const BufferSet& set = buffers.set();
   const std::uint64_t align = lim.binding_alignment;
@@ -229,17 +237,16 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
           bind_elements(set, points[l], c.out_first * dim, c.out_count * dim, S, align,
                         &p.out_base),
           bind_elements(set, tables[l], 0, t.entries.size(), 4, align, &table_base),
+          bind_elements(set, block_curves[l], c.block_first, c.block_count, 4, align,
+                        &p.blocks_base),
       };
       p.block_first = c.block_first;
       p.block_count = c.block_count;
       p.curves_at = t.curves_at;
-      p.groups_at = t.groups_at + c.groups_at;
       p.mask_at = t.mask_at;
       // A dispatch within one curve reads its record from push constants, not the table.
-      const std::uint32_t c0 = lp.group_curves[c.groups_at];
-      const std::uint32_t groups = (c.block_count + local - 1) / local;
-      const bool single = lp.group_curves[c.groups_at + groups] == c0;
-      d.kernel = &pipeline(!single);
+      const std::uint32_t c0 = c.first_curve;
+      d.kernel = &pipeline(c.last_curve != c0);
       p.curve_in_start = t.record(c0, 0);
       p.curve_out_origin = t.record(c0, 1);
       p.curve_block_base = t.record(c0, 2);

@@ -1,6 +1,7 @@
 #include "vulkan/executor.hpp"
 
 #include <chrono>
+#include <stdexcept>
 
 #include "vulkan/check.hpp"
 
@@ -80,6 +81,8 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
     std::size_t s = 0;
     for (const auto& level : recording.levels)
       for (const Dispatch& d : level) {
+        if (d.bindings.size() != kernel.bindings())
+          throw std::logic_error("a dispatch's bindings do not match its kernel's layout");
         for (std::uint32_t b = 0; b < d.bindings.size(); ++b) {
           infos.push_back(
               {buffers.buffer(d.bindings[b].buffer), d.bindings[b].offset, d.bindings[b].range});
