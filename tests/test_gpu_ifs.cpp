@@ -90,14 +90,6 @@ TEST_F(GpuTest, IfsStackedAndMatrixFormsAgreeExactly) {
   EXPECT_EQ(stacked.last().coords, matrix.last().coords);
 }
 
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
-  ~ScopedEnv() { ::unsetenv(name_); }
-
- private:
-  const char* name_;
-};
 
 TEST_F(GpuTest, IfsSplitLevelsAreIdenticalToUnsplit) {
   const std::uint64_t seed = fresh_seed();

@@ -92,15 +92,6 @@ INSTANTIATE_TEST_SUITE_P(Precisions, GpuMask, ::testing::Values(Precision::F32, 
                            return info.param == Precision::F32 ? "f32" : "f64";
                          });
 
-// Sets an environment variable for one scope.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
-  ~ScopedEnv() { ::unsetenv(name_); }
-
- private:
-  const char* name_;
-};
 
 // Lowered limits force levels over many bindings and dispatches, including pieces of single
 // long curves (closed ones wrap through the tail binding): the results must be bit-identical.

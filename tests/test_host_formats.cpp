@@ -21,6 +21,7 @@
 #include "npy.hpp"
 #include "output_file.hpp"
 #include "ply_writer.hpp"
+#include "python_numpy.hpp"
 #include "raw_writer.hpp"
 #include "subdiv/error.hpp"
 #include "test_support.hpp"
@@ -29,6 +30,8 @@ namespace subdiv::host {
 namespace {
 
 namespace fs = std::filesystem;
+using subdiv::test::python_in;
+using subdiv::test::PythonOutput;
 using subdiv::test::read_file;
 using subdiv::test::temp_dir;
 using subdiv::test::write_file;
@@ -84,49 +87,6 @@ void write_with(const fs::path& path, const std::function<void(std::FILE*)>& bod
   ASSERT_NE(f, nullptr);
   body(f);
   ASSERT_EQ(std::fclose(f), 0);
-}
-
-// --- Python with NumPy ------------------------------------------------------------------------
-
-// The interpreter that has numpy: Debian's /usr/bin/python3 first (a pyenv python3 on PATH may
-// lack it), then python3 on PATH. Empty if neither imports numpy.
-const std::string& numpy_python() {
-  static const std::string python = [] {
-    for (const char* candidate : {"/usr/bin/python3", "python3"}) {
-      const std::string command = std::string(candidate) + " -c 'import numpy' >/dev/null 2>&1";
-      if (std::system(command.c_str()) == 0) return std::string(candidate);
-    }
-    return std::string();
-  }();
-  return python;
-}
-
-struct PythonRun {
-  int status = -1;
-  std::string output;
-};
-
-// Runs a Python script in `dir` and returns what it printed (stdout and stderr).
-PythonRun run_python(const fs::path& dir, const std::string& script) {
-  PythonRun run;
-  const std::string& python = numpy_python();
-  if (python.empty()) {
-    ADD_FAILURE() << "python3 with numpy is needed (setup.sh installs python3-numpy)";
-    return run;
-  }
-  const fs::path file = write_file(dir / "script.py", script);
-  const std::string command =
-      "cd '" + dir.string() + "' && " + python + " '" + file.string() + "' 2>&1";
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe) {
-    ADD_FAILURE() << "popen failed";
-    return run;
-  }
-  char buffer[4096];
-  std::size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
-  run.status = ::pclose(pipe);
-  return run;
 }
 
 CurveBatch sample_curves(std::mt19937_64& rng, int dim, int count) {
@@ -575,7 +535,7 @@ TEST(NpyNumPy, NumPyReadsOurFiles) {
   }
   // NumPy loads each file, prints dtype / shape / C-contiguity and writes the values back as
   // float64 for an exact comparison.
-  const PythonRun run = run_python(dir, R"(
+  const PythonOutput run = python_in(dir, R"(
 import numpy as np
 for name in ['c64', 'c64.offsets', 'c32', 'c32.offsets', 'p64', 'p32', 'i_i4', 'i_u4', 'i_u8',
              'b_b1', 'b_u1']:
@@ -615,7 +575,7 @@ TEST(NpyNumPy, WeReadNumPyFiles) {
   const fs::path dir = temp_dir();
   // NumPy writes the arrays with np.save (and write_array for versions 2.0 and 3.0) and the
   // same values as bare float64 / int64 for reference.
-  const PythonRun run = run_python(dir, R"(
+  const PythonOutput run = python_in(dir, R"(
 import numpy as np
 rng = np.random.default_rng(12345)
 def save(name, a, ref_dtype='<f8'):

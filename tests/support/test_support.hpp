@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -40,6 +41,18 @@ class GpuTest : public ::testing::Test {
 
  private:
   ValidationReport before_;
+};
+
+// Sets an environment variable for one scope (the limit overrides, SUBDIV_FORCE_STAGING).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
 };
 
 // Runs the subdiv CLI with the given arguments (no shell), capturing both streams.

@@ -4,48 +4,47 @@
 
 namespace subdiv::vk {
 
+namespace {
+
+// Calls a vkCreateX(device, &info, nullptr, &handle) and wraps the handle at once.
+template <typename Object, typename Info, typename Create>
+Object create(VkDevice device, const Info& info, Create create_fn, const char* call) {
+  typename Object::Handle handle = VK_NULL_HANDLE;
+  check(create_fn(device, &info, nullptr, &handle), call, __FILE__, __LINE__);
+  return Object(device, handle);
+}
+
+}  // namespace
+
 Buffer make_buffer(VkDevice device, const VkBufferCreateInfo& info) {
-  VkBuffer handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateBuffer(device, &info, nullptr, &handle));
-  return Buffer(device, handle);
+  return create<Buffer>(device, info, vkCreateBuffer, "vkCreateBuffer");
 }
 
 Memory make_memory(VkDevice device, const VkMemoryAllocateInfo& info) {
-  VkDeviceMemory handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkAllocateMemory(device, &info, nullptr, &handle));
-  return Memory(device, handle);
+  return create<Memory>(device, info, vkAllocateMemory, "vkAllocateMemory");
 }
 
 CommandPool make_command_pool(VkDevice device, const VkCommandPoolCreateInfo& info) {
-  VkCommandPool handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateCommandPool(device, &info, nullptr, &handle));
-  return CommandPool(device, handle);
+  return create<CommandPool>(device, info, vkCreateCommandPool, "vkCreateCommandPool");
 }
 
 Fence make_fence(VkDevice device) {
-  VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateFence(device, &info, nullptr, &handle));
-  return Fence(device, handle);
+  const VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  return create<Fence>(device, info, vkCreateFence, "vkCreateFence");
 }
 
 DescriptorPool make_descriptor_pool(VkDevice device, const VkDescriptorPoolCreateInfo& info) {
-  VkDescriptorPool handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateDescriptorPool(device, &info, nullptr, &handle));
-  return DescriptorPool(device, handle);
+  return create<DescriptorPool>(device, info, vkCreateDescriptorPool, "vkCreateDescriptorPool");
 }
 
 DescriptorSetLayout make_descriptor_set_layout(VkDevice device,
                                                const VkDescriptorSetLayoutCreateInfo& info) {
-  VkDescriptorSetLayout handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateDescriptorSetLayout(device, &info, nullptr, &handle));
-  return DescriptorSetLayout(device, handle);
+  return create<DescriptorSetLayout>(device, info, vkCreateDescriptorSetLayout,
+                                     "vkCreateDescriptorSetLayout");
 }
 
 PipelineLayout make_pipeline_layout(VkDevice device, const VkPipelineLayoutCreateInfo& info) {
-  VkPipelineLayout handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &handle));
-  return PipelineLayout(device, handle);
+  return create<PipelineLayout>(device, info, vkCreatePipelineLayout, "vkCreatePipelineLayout");
 }
 
 Pipeline make_compute_pipeline(VkDevice device, VkPipelineCache cache,
@@ -59,24 +58,18 @@ PipelineCache make_pipeline_cache(VkDevice device, std::span<const std::byte> in
   VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   info.initialDataSize = initial_data.size();
   info.pInitialData = initial_data.data();
-  VkPipelineCache handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreatePipelineCache(device, &info, nullptr, &handle));
-  return PipelineCache(device, handle);
+  return create<PipelineCache>(device, info, vkCreatePipelineCache, "vkCreatePipelineCache");
 }
 
 ShaderModule make_shader_module(VkDevice device, std::span<const std::uint32_t> code) {
   VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   info.codeSize = code.size_bytes();
   info.pCode = code.data();
-  VkShaderModule handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &handle));
-  return ShaderModule(device, handle);
+  return create<ShaderModule>(device, info, vkCreateShaderModule, "vkCreateShaderModule");
 }
 
 QueryPool make_query_pool(VkDevice device, const VkQueryPoolCreateInfo& info) {
-  VkQueryPool handle = VK_NULL_HANDLE;
-  SUBDIV_VK_CHECK(vkCreateQueryPool(device, &info, nullptr, &handle));
-  return QueryPool(device, handle);
+  return create<QueryPool>(device, info, vkCreateQueryPool, "vkCreateQueryPool");
 }
 
 }  // namespace subdiv::vk

@@ -15,6 +15,7 @@ namespace subdiv::vk {
 template <typename T, typename Destroy>
 class DeviceObject {
  public:
+  using Handle = T;
   DeviceObject() = default;
   DeviceObject(VkDevice device, T handle) : device_(device), handle_(handle) {}
   DeviceObject(DeviceObject&& other) noexcept
