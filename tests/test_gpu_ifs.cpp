@@ -90,7 +90,6 @@ TEST_F(GpuTest, IfsStackedAndMatrixFormsAgreeExactly) {
   EXPECT_EQ(stacked.last().coords, matrix.last().coords);
 }
 
-
 TEST_F(GpuTest, IfsSplitLevelsAreIdenticalToUnsplit) {
   const std::uint64_t seed = fresh_seed();
   SCOPED_TRACE(seed_note(seed));

@@ -92,7 +92,6 @@ INSTANTIATE_TEST_SUITE_P(Precisions, GpuMask, ::testing::Values(Precision::F32, 
                            return info.param == Precision::F32 ? "f32" : "f64";
                          });
 
-
 // Lowered limits force levels over many bindings and dispatches, including pieces of single
 // long curves (closed ones wrap through the tail binding): the results must be bit-identical.
 TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
