@@ -15,7 +15,7 @@ timed region. Compared, each the median of --runs runs after a warm-up, data alr
   subdiv  the Vulkan engine, float32: `subdiv bench`'s median wall time (submit to fence).
 
 Before timing, the numpy subdivision is checked against subdiv's CPU reference (`subdiv refine
---backend cpu`) on a small curve, and against MATH.md's worked example; after it, the level-L
+--backend cpu`) on a small curve, and against the worked example in docs/conventions.md; after it, the level-L
 points are compared with scipy's curve points at the parameters they converge to.
 
 Usage (Debian's python3, where python3-numpy and python3-scipy live):
@@ -49,7 +49,7 @@ def control_points(n, dtype=np.float64):
 def subdivide(a, levels):
     """`levels` levels of the cubic mask 1/8 (1, 4, 6, 4, 1) on an open curve.
 
-    MATH.md's open convention: one level of n points gives b_m for m = K-2 .. 2n-1 (K = 5), that
+    the open-curve convention of docs/conventions.md: one level of n points gives b_m for m = K-2 .. 2n-1 (K = 5), that
     is 2n - 3 points; output j = m - 3. Odd m = 2i+1 (j even): (a_i + a_{i-1}) / 2, i = 1 .. n-1.
     Even m = 2i (j odd): (a_i + 6 a_{i-1} + a_{i-2}) / 8, i = 2 .. n-1.
     """
@@ -97,10 +97,10 @@ def find_subdiv(given):
 
 
 def check_against_reference(subdiv):
-    """numpy's subdivision against MATH.md's worked example and subdiv's CPU reference."""
+    """numpy's subdivision against the worked example in docs/conventions.md and subdiv's CPU reference."""
     worked = subdivide(np.array([[0.0], [10.0], [20.0], [30.0], [40.0]]), 1)[:, 0]
     if not np.array_equal(worked, [5, 10, 15, 20, 25, 30, 35]):
-        sys.exit(f"peers.py: numpy subdivision misses MATH.md's worked example: {worked}")
+        sys.exit(f"peers.py: numpy subdivision misses the worked example in docs/conventions.md: {worked}")
     n, levels = 20, 3
     points = control_points(n)
     spec = {"scheme": {"type": "bspline", "degree": DEGREE}, "levels": levels,

@@ -172,7 +172,8 @@ class CurveNpyWriter {
 void write_curves_npy(std::FILE* points, std::FILE* offsets, const CurveBatch& batch,
                       Precision precision, const std::string& points_label = "points",
                       const std::string& offsets_label = "offsets");
-// Pieces as [pieces, r, dim], in the batch's order (MATH.md order for refined pieces).
+// Pieces as [pieces, r, dim], in the batch's order (the order of docs/conventions.md for refined
+// pieces).
 void write_pieces_npy(std::FILE* out, const PieceBatch& batch, Precision precision,
                       const std::string& label = "output");
 

@@ -5,9 +5,9 @@
 //                     vertex2) joins consecutive points of each curve, and a closed curve of 3 or
 //                     more points gets the edge from its last point back to its first.
 //   IFS pieces:       every piece's points are vertices of their own (not welded: piece t,
-//                     point v is vertex t*r + v, so the vertex list is the batch in MATH.md
-//                     order); triangles (r = 3) are element face (list uchar int
-//                     vertex_indices); other tuple sizes r >= 2 are edges of the piece's closed
+//                     point v is vertex t*r + v, so the vertex list is the batch in
+//                     docs/conventions.md order); triangles (r = 3) are element face (list uchar
+//                     int vertex_indices); other tuple sizes r >= 2 are edges of the piece's closed
 //                     polygon (r edges; a single edge for r = 2) or, for Bezier control
 //                     polygons, of its open polyline (r - 1 edges, also for r = 3), as the OBJ
 //                     writer draws them; r = 1 writes the vertices only.

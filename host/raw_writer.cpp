@@ -100,7 +100,7 @@ nlohmann::json raw_pieces_sidecar(const PieceBatch& batch, Precision precision,
   j["tuple_size"] = r;
   j["layout"] =
       "piece t, point v has coordinates data[(t*tuple_size + v)*dim .. +dim-1]; pieces in "
-      "MATH.md order";
+      "the order of docs/conventions.md";
   merge(j, extra);
   return j;
 }

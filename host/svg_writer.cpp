@@ -24,7 +24,7 @@ Point2 project(const double* p, int dim) {
 }
 
 // The parameter at the centre of the basis function of point i of one curve after `level`
-// levels (MATH.md section 2), used to draw 1-D curves as graphs.
+// levels (docs/conventions.md), used to draw 1-D curves as graphs.
 double curve_parameter(std::size_t i, int level, bool closed, int support) {
   const double k = support - 2;
   const double scale = std::ldexp(1.0, level);

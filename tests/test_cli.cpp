@@ -52,7 +52,7 @@ std::string curve_spec(const std::string& scheme, const std::string& points, boo
 
 const char* const kCubic = R"({"type": "bspline", "degree": 3})";
 
-// MATH.md's worked examples, a_n = 10n, one level, on both backends.
+// the worked examples of docs/conventions.md, a_n = 10n, one level, on both backends.
 class WorkedExamples : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WorkedExamples, OpenCubic) {

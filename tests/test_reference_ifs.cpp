@@ -1,4 +1,4 @@
-// The CPU reference for tuple IFS, checked against MATH.md section 1: the order of the pieces
+// The CPU reference for tuple IFS, checked against docs/conventions.md: the order of the pieces
 // (base-m digits = the maps applied, first level most significant), the area laws of the seed
 // fractals, the stacked and matrix forms of the four-thirds maps, Bezier subdivision reproducing
 // the curve, self-similarity, and the validation errors.

@@ -1,4 +1,4 @@
-// The CPU reference for mask subdivision, checked against the mathematics of MATH.md section 2
+// The CPU reference for mask subdivision, checked against the mathematics of docs/conventions.md
 // rather than against itself: the refined polygon defines the same B-spline curve, the
 // Lane-Riesenfeld factorisation gives the same points, eta^k satisfies its refinement equation,
 // its partition of unity and the cube-slice identity, and the worked examples come out exactly.
@@ -431,7 +431,8 @@ TEST(Eta, DeltaSequenceExactForDegreesZeroAndOne) {
   }
 }
 
-// --- (7) The worked examples of MATH.md, exactly --------------------------------------------
+// --- (7) The worked examples of docs/conventions.md, exactly
+// --------------------------------------------
 
 std::vector<double> tens(int count) {
   std::vector<double> a;
@@ -505,8 +506,8 @@ TEST(RefineCurves, TooFewPointsNamesTheCurveAndWhatItNeeds) {
   batch.add_curve(std::vector<double>(20, 1.0), false);  // 10 points: fine
   batch.add_curve(std::vector<double>(6, 1.0), false);   // 3 points: N = K - 2 for a cubic
   const MaskScheme cubic = MaskScheme::bspline(3);
-  // MATH.md: refining an open curve needs N > K - 2 = 3 points (3 points would stay 3 points
-  // for ever, on an empty valid domain).
+  // docs/conventions.md: refining an open curve needs N > K - 2 = 3 points (3 points would stay 3
+  // points for ever, on an empty valid domain).
   for (int levels : {1, 5}) {
     try {
       refine_curves(cubic, batch, levels);

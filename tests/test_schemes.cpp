@@ -1,5 +1,5 @@
-// The scheme factories: mask and matrix values against MATH.md, the affinity and growth checks,
-// and the errors for bad input.
+// The scheme factories: mask and matrix values against docs/conventions.md, the affinity and growth
+// checks, and the errors for bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -234,7 +234,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   for (std::size_t c = 0; c < curves; ++c) {
     sizes[c] = static_cast<std::int64_t>(batch.curve_size(c));
     // An open curve needs N > K - 2 points to be refined: with fewer its valid domain [k, N]
-    // is empty and its levels shrink away (MATH.md conventions, section 2).
+    // is empty and its levels shrink away (docs/conventions.md).
     if (levels > 0 && !batch.closed[c] && sizes[c] <= plan.support - 2)
       throw InputError("curves[" + std::to_string(c) + "]: an open curve of " +
                        std::to_string(sizes[c]) + " points cannot be refined by " + scheme.name +

@@ -1,4 +1,4 @@
-// The CPU reference for tuple IFS: every piece T becomes the m pieces M_j T (MATH.md section 1),
+// The CPU reference for tuple IFS: every piece T becomes the m pieces M_j T (docs/conventions.md),
 // in plain double-precision loops.
 #include <cstddef>
 #include <string>

@@ -1,4 +1,4 @@
-// The CPU reference for curves: double precision, plain loops that follow MATH.md section 2
+// The CPU reference for curves: double precision, plain loops that follow docs/conventions.md
 // literally. Speed does not matter here; being obviously right does.
 #include <cmath>
 #include <cstddef>
@@ -161,9 +161,9 @@ std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch
                            "]: a closed curve needs at least 1 point");
         continue;
       }
-      // MATH.md: refining an open curve needs N > K - 2 points. With N <= K - 2 its valid
-      // domain [k, N] is empty or a single point, and its levels stay put or shrink away; with
-      // N >= K - 1 every level has more points than the one before (2N - K + 2 > N).
+      // docs/conventions.md: refining an open curve needs N > K - 2 points. With N <= K - 2 its
+      // valid domain [k, N] is empty or a single point, and its levels stay put or shrink away;
+      // with N >= K - 1 every level has more points than the one before (2N - K + 2 > N).
       if (n <= K - 2)
         throw InputError("curves[" + std::to_string(c) + "]: an open curve of " +
                          std::to_string(n) + " points cannot be refined by " + scheme.name +
