@@ -82,6 +82,9 @@ int run_cli(int argc, char** argv) {
                        "accept masks and maps that do not reproduce constants");
   refine_app->add_flag("--all-levels", refine.all_levels,
                        "write every level, the input first (CSV, with a leading level column)");
+  refine_app->add_flag("--dry-run", refine.dry_run,
+                       "print the plan (per level the points, device bytes and dispatches, the "
+                       "device memory, the output size) without running it or writing a file");
   add_engine_options(refine_app, refine.engine, refine_backend, refine_precision, true);
 
   CheckCommand check;

@@ -33,9 +33,11 @@ struct RefineCommand {
   std::optional<std::string> format;
   bool allow_non_affine = false;
   bool all_levels = false;
+  bool dry_run = false;  // print the plan, run nothing, write nothing
   EngineSettings engine;
 };
-int run_refine(const RefineCommand& command);
+// Refines and writes the output; with dry_run prints the plan to `out` instead.
+int run_refine(const RefineCommand& command, std::FILE* out = stdout);
 
 struct CheckCommand {
   std::string spec;

@@ -40,7 +40,41 @@ std::string describe_backend(const Refiner& refiner) {
   return device.name + " [" + device.type + ", " + device.driver + "]";
 }
 
-int run_refine(const RefineCommand& command) {
+namespace {
+
+// The plan of a job, as --dry-run prints it.
+void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOptions& options,
+                Format format, const EngineSettings& engine) {
+  const bool curves = job.family == Family::Curves;
+  const JobSummary summary = curves ? refiner.summarize(job.mask, job.curves, options)
+                                    : refiner.summarize(job.ifs, job.pieces, options);
+  std::fprintf(out, "plan for %s: %s, %d level(s), %zu %s of dimension %d, %s on %s\n",
+               job.label.c_str(), job.scheme_name().c_str(), job.levels,
+               curves ? job.curves.curve_count() : job.pieces.piece_count(),
+               curves ? "curve(s)" : "root piece(s)", job.dim(), precision_name(engine.precision),
+               summary.device.c_str());
+  std::fprintf(out, "%5s  %14s  %14s  %14s  %10s\n", "level", curves ? "points" : "pieces",
+               curves ? "" : "vertices", "bytes", "dispatches");
+  for (std::size_t l = 0; l < summary.levels.size(); ++l) {
+    const JobSummary::Level& level = summary.levels[l];
+    const std::string first = std::to_string(curves ? level.points : level.pieces);
+    const std::string second = curves ? "" : std::to_string(level.points);
+    std::fprintf(out, "%5zu  %14s  %14s  %14s  %10llu\n", l, first.c_str(), second.c_str(),
+                 format_bytes(static_cast<double>(level.bytes)).c_str(),
+                 static_cast<unsigned long long>(level.dispatches));
+  }
+  const JobSummary::Level& last = summary.levels.back();
+  const int scalar = engine.backend == Backend::Cpu || engine.precision == Precision::F64 ? 8 : 4;
+  std::fprintf(out, "%s: %s\n", refiner.device() ? "device memory" : "memory",
+               format_bytes(static_cast<double>(summary.device_bytes)).c_str());
+  std::fprintf(out, "output: %llu points as %s (%s of coordinates in binary form)\n",
+               static_cast<unsigned long long>(last.points), format_name(format),
+               format_bytes(static_cast<double>(last.points) * job.dim() * scalar).c_str());
+}
+
+}  // namespace
+
+int run_refine(const RefineCommand& command, std::FILE* out) {
   SpecOptions spec_options;
   spec_options.levels = command.levels;
   spec_options.allow_non_affine = command.allow_non_affine;
@@ -53,16 +87,21 @@ int run_refine(const RefineCommand& command) {
   const MemoryLimit limit = resolve_memory_limit(engine.memory_limit);
   check_size(job, engine.precision, engine.backend, command.all_levels, limit.bytes, limit.source);
 
-  // Before the run, so that a bad path fails early; every file of the output is a temporary
-  // one until the whole output is written.
-  OutputFiles output(command.output, format, job.family);
-  Refiner refiner = make_refiner(engine);
   RefineOptions options;
   options.levels = job.levels;
   options.precision = engine.precision;
   options.all_levels = command.all_levels;
   options.allow_non_affine = command.allow_non_affine;
   options.memory_limit = limit.bytes;
+  if (command.dry_run) {
+    Refiner refiner = make_refiner(engine);
+    print_plan(out, refiner, job, options, format, engine);
+    return 0;
+  }
+  // Before the run, so that a bad path fails early; every file of the output is a temporary
+  // one until the whole output is written.
+  OutputFiles output(command.output, format, job.family);
+  Refiner refiner = make_refiner(engine);
   const JobResult result = run_job(refiner, job, options);
   NumberSettings numbers;
   numbers.digits = round_trip_digits(engine.precision, engine.backend);

@@ -52,7 +52,7 @@ std::string curve_spec(const std::string& scheme, const std::string& points, boo
 
 const char* const kCubic = R"({"type": "bspline", "degree": 3})";
 
-// the worked examples of docs/conventions.md, a_n = 10n, one level, on both backends.
+// The worked examples of docs/conventions.md, a_n = 10n, one level, on both backends.
 class WorkedExamples : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WorkedExamples, OpenCubic) {
@@ -830,6 +830,33 @@ TEST(Formats, FailedRenameRemovesTheCompanions) {
   EXPECT_EQ(WEXITSTATUS(status), 3);
   EXPECT_EQ(names_in(dir), (std::vector<std::string>{"long.json", "out.raw"}));
   EXPECT_TRUE(fs::is_empty(dir / "out.raw"));
+}
+
+// --dry-run prints the plan (per level the points, bytes and dispatches) and writes nothing.
+TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
+  const fs::path dir = temp_dir();
+  write_file(dir / "spec.json", curve_spec(kCubic, "[[0],[10],[20],[30],[40]]", false, 2));
+  for (const std::string backend : {"vulkan", "cpu"}) {
+    const CliResult r =
+        run_cli({"refine", "spec.json", "-o", "out.csv", "--dry-run", "--backend", backend}, dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::vector<std::string> lines = lines_of(r.out);
+    ASSERT_GE(lines.size(), 6u) << r.out;
+    EXPECT_NE(lines[0].find("bspline degree 3, 2 level(s), 1 curve(s) of dimension 1"),
+              std::string::npos)
+        << lines[0];
+    // Levels of 5, 7 and 11 points (2N - 3 each), one dispatch each after the input.
+    EXPECT_EQ(lines[2].substr(0, 22), "    0               5 ") << lines[2];
+    EXPECT_EQ(lines[3].substr(0, 22), "    1               7 ") << lines[3];
+    EXPECT_EQ(lines[4].substr(0, 22), "    2              11 ") << lines[4];
+    EXPECT_EQ(lines[3].substr(lines[3].size() - 1), backend == "cpu" ? "0" : "1") << lines[3];
+    EXPECT_NE(r.out.find("output: 11 points as csv"), std::string::npos) << r.out;
+    EXPECT_EQ(names_in(dir), std::vector<std::string>{"spec.json"});
+  }
+  // A job beyond the limit fails up front, as without --dry-run.
+  const CliResult big =
+      run_cli({"refine", "spec.json", "-o", "out.csv", "--dry-run", "--levels", "40"}, dir);
+  EXPECT_EQ(big.exit_code, 2) << big.err;
 }
 
 }  // namespace

@@ -182,7 +182,7 @@ class Refiner::Impl {
     for (const MaskLevelPlan& lp : plan.levels)
       summary.levels.push_back(
           {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.chunks.size()});
-    return summary;
+    return for_backend(summary, static_cast<std::uint64_t>(curves.dim));
   }
 
   JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,
@@ -197,7 +197,7 @@ class Refiner::Impl {
       summary.levels.push_back({lp.pieces * r, lp.pieces,
                                 lp.device_pieces * r * plan.dim * plan.scalar_bytes,
                                 lp.chunks.size()});
-    return summary;
+    return for_backend(summary, static_cast<std::uint64_t>(pieces.dim));
   }
 
   Backend backend() const { return options_.backend; }
@@ -217,6 +217,18 @@ class Refiner::Impl {
     JobSummary summary;
     summary.device_bytes = device_bytes;
     summary.device = vulkan_ ? vulkan_->device().name : "CPU reference";
+    return summary;
+  }
+
+  // The CPU reference holds every level as doubles and dispatches nothing.
+  JobSummary for_backend(JobSummary summary, std::uint64_t dim) const {
+    if (vulkan_) return summary;
+    summary.device_bytes = 0;
+    for (JobSummary::Level& level : summary.levels) {
+      level.bytes = level.points * dim * sizeof(double);
+      level.dispatches = 0;
+      summary.device_bytes += level.bytes;
+    }
     return summary;
   }
 

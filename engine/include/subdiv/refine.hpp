@@ -56,13 +56,15 @@ struct ValidationReport {
 // What a job will do, planned without running it (for `subdiv refine --dry-run`).
 struct JobSummary {
   struct Level {
-    std::uint64_t points = 0;      // output points (curves) or vertices (pieces x r)
-    std::uint64_t pieces = 0;      // IFS only
-    std::uint64_t bytes = 0;       // the level's buffer on the device, ghosts and padding included
-    std::uint64_t dispatches = 0;  // compute dispatches that make it (0 for the input)
+    std::uint64_t points = 0;  // output points (curves) or vertices (pieces x r)
+    std::uint64_t pieces = 0;  // IFS only
+    std::uint64_t bytes = 0;   // the level's buffer on the device, ghosts and padding
+                               // included (on the CPU: the reference's array of doubles)
+    std::uint64_t dispatches =
+        0;  // compute dispatches that make it (0 for the input and on the CPU)
   };
   std::vector<Level> levels;       // the input first
-  std::uint64_t device_bytes = 0;  // everything the job allocates on the device
+  std::uint64_t device_bytes = 0;  // everything the job allocates on the device (CPU: in memory)
   std::string device;              // the device it would run on ("CPU reference" on the CPU)
 };
 
