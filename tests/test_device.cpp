@@ -88,3 +88,39 @@ TEST(DeviceList, FindsAVulkanDeviceWithItsLimits) {
 
 }  // namespace
 }  // namespace subdiv::test
+
+namespace subdiv::test {
+namespace {
+
+// The pipeline cache is written when a Refiner ends and read by the next one, per device.
+TEST(PipelineCache, IsKeptAcrossRefinersInItsFolder) {
+  const std::filesystem::path dir = temp_dir() / "cache";
+  RefinerOptions options;
+  options.validation = true;
+  options.pipeline_cache_dir = dir.string();
+  CurveBatch curve;
+  curve.add_curve(std::vector<double>{0, 0, 1, 0, 1, 1, 0, 1}, true);
+  RefineOptions job;
+  job.levels = 2;
+  std::vector<double> first;
+  {
+    Refiner refiner(options);
+    first = refiner.refine(MaskScheme::bspline(2), curve, job).last().coords;
+    EXPECT_EQ(refiner.validation_report().errors, 0);
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) files.push_back(entry.path());
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].extension(), ".bin");
+  EXPECT_EQ(files[0].filename().string().rfind("pipelines-", 0), 0u) << files[0];
+  EXPECT_GE(std::filesystem::file_size(files[0]), 32u);  // at least the cache header
+
+  Refiner again(options);  // loads the file
+  EXPECT_EQ(again.refine(MaskScheme::bspline(2), curve, job).last().coords, first);
+  const ValidationReport report = again.validation_report();
+  EXPECT_EQ(report.errors + report.warnings, 0)
+      << (report.messages.empty() ? "" : report.messages[0]);
+}
+
+}  // namespace
+}  // namespace subdiv::test
