@@ -52,9 +52,10 @@ TEST(MaskPlan, SizesFollowTheConventions) {
   EXPECT_EQ(plan.levels[2].offsets.back(), 11u + 16u);
   // Curves lie in slots with ghosts, at starts that keep vec4s aligned.
   for (const MaskLevelPlan& lp : plan.levels) {
-    EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(plan.window.ghost));
-    EXPECT_GT(lp.starts[1], lp.starts[0] + lp.count(0));
-    EXPECT_EQ(lp.starts[1] % SUBDIV_MASK_BLOCK, 0u);  // closed data starts on a block boundary
+    EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(plan.window.lead_in));
+    EXPECT_GE(lp.starts[1], lp.starts[0] + lp.count(0) + SUBDIV_MASK_BLOCK +
+                                static_cast<std::uint32_t>(plan.window.ghost_before));
+    EXPECT_EQ(lp.starts[1] % static_cast<std::uint32_t>(plan.window.alignment), 0u);
   }
   expect_chunks_cover(plan, PlanLimits{});
   EXPECT_EQ(plan.levels[1].chunks.size(), 1u);  // everything in one dispatch when it fits

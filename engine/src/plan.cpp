@@ -208,10 +208,14 @@ MaskWindow mask_window(int support, int dim) {
   w.alignment = A;
   w.pre = round_up_to((support - 1) / 2, A);
   w.load = round_up_to(w.pre + SUBDIV_MASK_BLOCK / 2, A);
-  // A closed curve's blocks make outputs m = -G .. O+G-1 (and up to a block more). The next
-  // level's windows read inputs from -(G/2 + pre) to N + G/2 + load - pre - 1 (N = O), so the
-  // ghosts it needs are there when G >= 2 pre and G >= 2 (load - pre) - 2 = BLOCK - 2.
-  w.ghost = round_up_to(std::max(2 * w.pre, SUBDIV_MASK_BLOCK), 8);
+  // A closed curve's blocks make outputs m = -P .. O+Q-1 (P = ghost_before, Q = ghost_after;
+  // the last block may make a few more). The next level's blocks, from m0 = -P up to
+  // 2O + Q - 2, read inputs from -(P/2 + pre) to O + Q/2 + BLOCK/2 - 1: those are made when
+  // P >= 2 pre and Q >= BLOCK - 2. P = 2 pre keeps windows aligned (pre is a multiple of A).
+  w.ghost_before = 2 * w.pre;
+  w.ghost_after = SUBDIV_MASK_BLOCK;
+  w.open_before = 8;  // 2A - 1 <= 7 early outputs
+  w.lead_in = round_up_to(A + w.pre, 8);
   const int t = support > 2 ? (support - 2 + 2 * A - 1) / (2 * A) : 0;
   w.open_base = 2 * (support - 2) - 2 * A * t;
   w.open_offset = ((-(support - 2)) % A + A) % A;
@@ -254,36 +258,42 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     check_total_estimate(total * static_cast<double>(point_bytes), limits);
   }
   const MaskWindow& w = plan.window;
-  const auto ghost = static_cast<std::uint64_t>(w.ghost);
+  const auto align = static_cast<std::uint64_t>(w.alignment);
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
     lp.offsets.resize(curves + 1, 0);
     lp.starts.resize(curves, 0);
-    std::uint64_t total = 0, device = 0;
+    std::uint64_t total = 0;
+    std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
     for (std::size_t c = 0; c < curves; ++c) {
-      // The slot: ghosts, the data (an open curve's shifted by open_offset), ghosts + 8.
+      // The slot (see MaskWindow): room before, the data, room after.
       const auto n = static_cast<std::uint64_t>(sizes[c]);
-      const std::uint64_t data =
-          device + ghost + (batch.closed[c] ? 0 : static_cast<std::uint64_t>(w.open_offset));
+      const bool closed = batch.closed[c] != 0;
+      const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : w.open_before);
+      const auto after =
+          static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + SUBDIV_MASK_BLOCK);
+      const std::uint64_t data = round_up(device + before, align) +
+                                 (closed ? 0 : static_cast<std::uint64_t>(w.open_offset));
       lp.starts[c] = static_cast<std::uint32_t>(data);
       total += n;
-      device = round_up(data + n + ghost + SUBDIV_MASK_BLOCK, SUBDIV_MASK_BLOCK);
+      device = data + n + after;
       if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
         check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
       lp.offsets[c + 1] = static_cast<std::uint32_t>(total);
     }
+    device = round_up(device, SUBDIV_MASK_BLOCK);
     lp.points = total;
     lp.device_points = device;
     check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
     if (level > 0) {
-      // Closed curves: blocks over m = -G .. O+G-1 (the ghosts are outputs too). Open curves:
+      // Closed curves: blocks over m = -P .. O+Q-1 (the ghosts are outputs too). Open curves:
       // blocks from m0 = open_base over the valid outputs m = K-2 .. K-3+O.
       lp.block_base.resize(curves);
       lp.blocks.resize(curves + 1, 0);
       for (std::size_t c = 0; c < curves; ++c) {
         const std::int64_t o = lp.count(c);
-        const std::int64_t base = batch.closed[c] ? -w.ghost : w.open_base;
-        const std::int64_t end = batch.closed[c] ? o + w.ghost : o + plan.support - 2;
+        const std::int64_t base = batch.closed[c] ? -w.ghost_before : w.open_base;
+        const std::int64_t end = batch.closed[c] ? o + w.ghost_after : o + plan.support - 2;
         lp.block_base[c] = static_cast<std::int32_t>(base);
         lp.blocks[c + 1] =
             lp.blocks[c] +

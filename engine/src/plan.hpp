@@ -34,21 +34,29 @@ struct PlanLimits {
 std::uint64_t parse_size(const std::string& text, const std::string& what);
 
 // The shape of the mask kernel's work (shaders/mask_level.comp). Each invocation makes one
-// block of SUBDIV_MASK_BLOCK (8) consecutive outputs m0 .. m0+7 (m0 even) of one curve from a
+// block of SUBDIV_MASK_BLOCK (16) consecutive outputs m0 .. m0+15 (m0 even) of one curve from a
 // window of `load` input points starting at m0/2 - pre, loaded as whole vec4s. So that every
-// block is alike, each curve of a level lies in a slot with `ghost` points before its data and
-// ghost + 8 after: a closed curve's ghosts hold its wrapped points (the kernel computes them as
-// more outputs of the periodic curve), an open curve's are slack that no valid output reads.
-// Curve data starts at positions that keep every window and block vec4-aligned.
+// block is alike, each curve of a level lies in a slot with room around its data:
+// - a closed curve's slot holds ghost points, its wrapped points: `ghost_before` before its
+//   data and `ghost_after` plus a block after, which the kernel computes as more outputs of
+//   the periodic curve (its blocks make m = -ghost_before .. O + ghost_after - 1);
+// - an open curve's slot has `open_before` points of slack before its data (its first block
+//   starts up to 2A - 1 outputs early) and a block after (its last block's overhang).
+// Windows never read outside their curve's slot except an open curve's, which may read a few
+// points of the slot before (values no valid output uses); the buffer starts with `lead_in`
+// points of slack for the first curve. Curve data starts at positions that keep every window
+// and block vec4-aligned.
 struct MaskWindow {
-  int alignment = 1;  // A = 4 / gcd(dim, 4): points per vec4-aligned step
-  int pre = 0;        // (K-1)/2 rounded up to A
-  int load = 0;       // pre + 4 rounded up to A
-  int ghost = 8;      // G, a multiple of 8
-  int open_base = 0;  // m0 of an open curve's block 0: 2(K-2) - 2A*ceil((K-2)/2A), even, <= K-2
-  int open_offset =
-      0;  // an open curve's data starts this far (mod A) past an aligned slot: -(K-2) mod A
-  bool fast = true;  // K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
+  int alignment = 1;     // A = 4 / gcd(dim, 4): points per vec4-aligned step
+  int pre = 0;           // (K-1)/2 rounded up to A
+  int load = 0;          // pre + BLOCK/2 rounded up to A
+  int ghost_before = 0;  // 2 pre: what the next level's first window reads before m = 0
+  int ghost_after = 0;   // BLOCK: what the next level's last window reads past the curve
+  int open_before = 8;   // >= 2A: an open curve's first block's early outputs
+  int lead_in = 16;      // >= A + pre: an open first curve's first window
+  int open_base = 0;     // m0 of an open curve's block 0: 2(K-2) - 2A*ceil((K-2)/2A), even, <= K-2
+  int open_offset = 0;   // an open curve's data lies this far (mod A) past an aligned position
+  bool fast = true;      // K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
 };
 MaskWindow mask_window(int support, int dim);
 

@@ -147,27 +147,36 @@ Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& schem
   return spec;
 }
 
-// Level 0 in the device layout: every curve at its start, a closed curve's ghosts holding its
-// wrapped points (a_{n mod N} for n in -G .. N+G+7), an open curve's slack zero.
-void store_input(void* target, const CurveBatch& input, const MaskPlan& plan) {
+// Level 0 in the device layout: every curve at its start; a closed curve's ghosts hold its
+// wrapped points (a_{n mod N} for n from -P to N + Q + BLOCK - 1), an open curve's room is zero.
+template <typename T>
+void store_slots(T* device, const CurveBatch& input, const MaskPlan& plan) {
   const auto dim = static_cast<std::size_t>(input.dim);
-  const std::int64_t ghost = plan.window.ghost;
+  const MaskWindow& w = plan.window;
   const MaskLevelPlan& level = plan.levels[0];
-  std::vector<double> slot;
   for (std::size_t c = 0; c < input.curve_count(); ++c) {
     const auto n = static_cast<std::int64_t>(input.curve_size(c));
-    const std::int64_t after = ghost + SUBDIV_MASK_BLOCK;
-    slot.assign(static_cast<std::size_t>(ghost + n + after) * dim, 0.0);
-    for (std::int64_t i = -ghost; i < n + after; ++i) {
-      if (!input.closed[c] && (i < 0 || i >= n)) continue;
-      const std::int64_t src = ((i % n) + n) % n;
+    const bool closed = input.closed[c] != 0;
+    const std::int64_t before = closed ? w.ghost_before : w.open_before;
+    const std::int64_t after = (closed ? w.ghost_after : 0) + SUBDIV_MASK_BLOCK;
+    const double* curve = input.coords.data() + input.offsets[c] * dim;
+    T* slot = device + level.starts[c] * dim;
+    for (std::int64_t i = -before; i < n + after; ++i) {
+      const bool inside = i >= 0 && i < n;
+      const std::int64_t src = ((i % n) + n) % n;  // the wrapped point, for closed ghosts
       for (std::size_t d = 0; d < dim; ++d)
-        slot[static_cast<std::size_t>(i + ghost) * dim + d] =
-            input.coords[(input.offsets[c] + static_cast<std::size_t>(src)) * dim + d];
+        slot[i * static_cast<std::int64_t>(dim) + static_cast<std::int64_t>(d)] =
+            inside || closed ? static_cast<T>(curve[static_cast<std::size_t>(src) * dim + d])
+                             : T(0);
     }
-    store(static_cast<std::byte*>(target) + (level.starts[c] - ghost) * dim * plan.scalar_bytes,
-          slot, plan.scalar_bytes);
   }
+}
+
+void store_input(void* target, const CurveBatch& input, const MaskPlan& plan) {
+  if (plan.scalar_bytes == 8)
+    store_slots(static_cast<double*>(target), input, plan);
+  else
+    store_slots(static_cast<float*>(target), input, plan);
 }
 
 std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan> shared_plan,
@@ -370,6 +379,16 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   return job;
 }
 
+template <typename T>
+void load_curves(const T* device, const MaskLevelPlan& level, std::size_t dim, double* out) {
+  for (std::size_t c = 0; c + 1 < level.offsets.size(); ++c) {
+    const T* curve = device + level.starts[c] * dim;
+    double* target = out + level.offsets[c] * dim;
+    for (std::size_t i = 0; i < level.count(c) * dim; ++i)
+      target[i] = static_cast<double>(curve[i]);
+  }
+}
+
 CurveResult DeviceJob::curves() const {
   CurveResult result;
   const auto dim = static_cast<std::size_t>(dim_);
@@ -379,12 +398,11 @@ CurveResult DeviceJob::curves() const {
     batch.closed = closed_;
     batch.offsets.assign(o.curves->offsets.begin(), o.curves->offsets.end());
     batch.coords.resize(o.curves->points * dim);
-    const auto* device = static_cast<const std::byte*>(buffers_.host_pointer(o.buffer));
-    for (std::size_t c = 0; c < closed_.size(); ++c) {
-      const std::vector<double> curve = load(device + o.curves->starts[c] * dim * scalar_bytes_,
-                                             o.curves->count(c) * dim, scalar_bytes_);
-      std::copy(curve.begin(), curve.end(), batch.coords.begin() + batch.offsets[c] * dim);
-    }
+    const void* device = buffers_.host_pointer(o.buffer);
+    if (scalar_bytes_ == 8)
+      load_curves(static_cast<const double*>(device), *o.curves, dim, batch.coords.data());
+    else
+      load_curves(static_cast<const float*>(device), *o.curves, dim, batch.coords.data());
     result.levels.push_back(std::move(batch));
   }
   return result;
