@@ -211,3 +211,26 @@ TEST_F(GpuTest, SummaryDescribesTheJobWithoutRunningIt) {
 
 }  // namespace
 }  // namespace subdiv::test
+
+namespace subdiv::test {
+namespace {
+
+// Many short curves (each in its own slot, mixed open and closed, of the shortest lengths)
+// in one batch: every point against the reference.
+TEST_F(GpuTest, ABatchOfManyShortCurvesMatchesTheReference) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  const MaskScheme scheme = MaskScheme::bspline(3);
+  const CurveBatch input = random_curves(rng, 2, 200000, 4, 9, 0.4);
+  RefineOptions options;
+  options.levels = 2;
+  const CurveResult result = gpu().refine(scheme, input, options);
+  const CurveBatch expected = reference::refine_curves(scheme, input, 2)[0];
+  ASSERT_EQ(result.last().offsets, expected.offsets);
+  EXPECT_LE(max_abs_diff(result.last().coords, expected.coords),
+            tolerance(Precision::F32, 2, 1.0, max_abs(input.coords)));
+}
+
+}  // namespace
+}  // namespace subdiv::test
