@@ -21,24 +21,11 @@
 namespace subdiv {
 namespace {
 
+using test::HasSubstr;
+using test::input_error;
+
 using reference::ifs_level;
 using reference::refine_pieces;
-
-::testing::AssertionResult HasSubstr(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
-
-template <typename Body>
-std::string input_error(Body body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
 
 long long power(long long base, int e) {
   long long value = 1;

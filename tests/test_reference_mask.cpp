@@ -22,17 +22,14 @@
 namespace subdiv {
 namespace {
 
+using test::HasSubstr;
+using test::input_error;
+
 using reference::eta;
 using reference::lane_riesenfeld_level;
 using reference::mask_level;
 using reference::open_level_size;
 using reference::refine_curves;
-
-// Whether `text` contains `part`, with both shown on failure.
-::testing::AssertionResult HasSubstr(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
 
 long long floor_ll(double x) { return static_cast<long long>(std::floor(x)); }
 

@@ -9,27 +9,13 @@
 
 #include "subdiv/error.hpp"
 #include "subdiv/scheme.hpp"
+#include "test_support.hpp"
 
 namespace subdiv {
 namespace {
 
-// Whether `text` contains `part`, with both shown on failure.
-::testing::AssertionResult HasSubstr(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
-
-// Runs `body`, expects an InputError and returns its message ("" and a failure otherwise).
-template <typename Body>
-std::string input_error(Body body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
+using test::HasSubstr;
+using test::input_error;
 
 std::vector<double> over(std::vector<double> numerators, double denominator) {
   for (double& x : numerators) x /= denominator;

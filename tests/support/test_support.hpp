@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "subdiv/error.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
 
@@ -54,6 +55,24 @@ class ScopedEnv {
  private:
   const char* name_;
 };
+
+// Whether `text` contains `part`, with both shown on failure.
+inline ::testing::AssertionResult HasSubstr(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
+// Runs `body`, expects an InputError and returns its message ("" and a failure otherwise).
+template <typename Body>
+std::string input_error(Body body) {
+  try {
+    body();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
+}
 
 // Runs the subdiv CLI with the given arguments (no shell), capturing both streams.
 struct CliResult {
