@@ -1026,6 +1026,7 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
     std::fwrite(text.data(), 1, text.size(), json_file->stream());
     json_file->commit();
   }
+  check_validation(refiner);
   if (failed > 0) return exit_code::over_tolerance;
   if (errors > 0) return exit_code::runtime_failure;
   return 0;

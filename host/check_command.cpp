@@ -89,6 +89,7 @@ int run_check(const CheckCommand& command, std::FILE* out) {
                  actual.level_count());
     ++over;
   }
+  check_validation(gpu);
   if (over > 0) {
     std::fprintf(out, "%d of %zu levels over tolerance\n", over, levels);
     return 1;

@@ -23,6 +23,9 @@ RefinerOptions refiner_options(const EngineSettings& settings);
 // A Refiner for the settings; a Vulkan start-up failure says that --backend cpu needs no Vulkan.
 Refiner make_refiner(const EngineSettings& settings);
 const char* precision_name(Precision precision);
+// Throws DeviceError when the Vulkan validation layer (SUBDIV_VALIDATION=1) reported a warning
+// or an error during the refiner's jobs: a validated run only succeeds when it is clean.
+void check_validation(const Refiner& refiner);
 // "llvmpipe (LLVM 15.0.6, 256 bits) [cpu]" or "the CPU reference (double precision)".
 std::string describe_backend(const Refiner& refiner);
 

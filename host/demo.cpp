@@ -106,6 +106,7 @@ int run_demo(const DemoCommand& command, const char* program, std::FILE* out) {
     write_one(job, result, fs::path(stem).concat(".svg"), Format::Svg, digits, out);
     std::fflush(out);
   }
+  check_validation(refiner);
   std::fprintf(out, "%zu examples refined on %s\n", specs.size(),
                describe_backend(refiner).c_str());
   return 0;

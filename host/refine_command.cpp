@@ -29,6 +29,15 @@ Refiner make_refiner(const EngineSettings& settings) {
   }
 }
 
+void check_validation(const Refiner& refiner) {
+  const ValidationReport report = refiner.validation_report();
+  if (report.errors + report.warnings == 0) return;
+  throw DeviceError("Vulkan validation reported " + std::to_string(report.errors) +
+                    " error(s) and " + std::to_string(report.warnings) +
+                    " warning(s); the first: " +
+                    (report.messages.empty() ? std::string("?") : report.messages.front()));
+}
+
 const char* precision_name(Precision precision) {
   return precision == Precision::F64 ? "f64" : "f32";
 }
@@ -96,6 +105,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   if (command.dry_run) {
     Refiner refiner = make_refiner(engine);
     print_plan(out, refiner, job, options, format, engine);
+    check_validation(refiner);
     return 0;
   }
   // Before the run, so that a bad path fails early; every file of the output is a temporary
@@ -108,6 +118,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   // The binary formats hold the numbers as the job computed them: the CPU reference in double.
   numbers.precision = engine.backend == Backend::Cpu ? Precision::F64 : engine.precision;
   write_result(output, format, job, result, numbers, command.all_levels);
+  check_validation(refiner);
   output.commit();
   return 0;
 }

@@ -1,5 +1,6 @@
 // The Refiner: checks a job, plans it, and runs it on the CPU reference or the Vulkan backend.
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 
 #include "plan.hpp"
@@ -90,10 +91,21 @@ CurveResult PreparedJob::curves() const { return impl_->job->curves(); }
 PieceResult PreparedJob::pieces() const { return impl_->job->pieces(); }
 std::uint64_t PreparedJob::device_bytes() const { return impl_->device_bytes; }
 
+// SUBDIV_VALIDATION=1 (or =sync, adding synchronization validation) turns validation on for
+// every Refiner of the process, so that whole programs (the CLI in its tests) run validated.
+RefinerOptions with_environment(RefinerOptions options) {
+  if (const char* env = std::getenv("SUBDIV_VALIDATION")) {
+    const std::string value = env;
+    if (value == "1" || value == "sync") options.validation = true;
+    if (value == "sync") options.sync_validation = true;
+  }
+  return options;
+}
+
 class Refiner::Impl {
  public:
-  explicit Impl(const RefinerOptions& options) : options_(options) {
-    if (options.backend == Backend::Vulkan) vulkan_.emplace(options);
+  explicit Impl(const RefinerOptions& options) : options_(with_environment(options)) {
+    if (options_.backend == Backend::Vulkan) vulkan_.emplace(options_);
   }
 
   CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves,

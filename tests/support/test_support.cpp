@@ -109,6 +109,9 @@ CliResult run_cli(const std::vector<std::string>& args, const std::filesystem::p
     const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(out, 1);
     ::dup2(err, 2);
+    // Every run is validated (the CLI then fails on any validation message) unless the caller
+    // sets SUBDIV_VALIDATION itself.
+    ::setenv("SUBDIV_VALIDATION", "1", 1);
     for (const auto& kv : env) ::putenv(const_cast<char*>(kv.c_str()));
     std::vector<char*> argv;
     std::string program = SUBDIV_CLI;

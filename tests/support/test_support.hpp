@@ -74,7 +74,9 @@ std::string input_error(Body body) {
   return "";
 }
 
-// Runs the subdiv CLI with the given arguments (no shell), capturing both streams.
+// Runs the subdiv CLI with the given arguments (no shell), capturing both streams, with
+// SUBDIV_VALIDATION=1 (the Khronos validation layer; any message fails the run) unless `env`
+// ("NAME=value" entries) says otherwise.
 struct CliResult {
   int exit_code = -1;
   std::string out;
