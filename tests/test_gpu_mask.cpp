@@ -234,3 +234,41 @@ TEST_F(GpuTest, ABatchOfManyShortCurvesMatchesTheReference) {
 
 }  // namespace
 }  // namespace subdiv::test
+
+namespace subdiv::test {
+namespace {
+
+// A small allocation limit spreads the job's buffers over several allocations (identical
+// results); a level larger than one allocation, or a job beyond the device memory, is refused
+// up front with the size it needs.
+TEST_F(GpuTest, AllocationAndMemoryLimitsFromTheEnvironment) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  const MaskScheme scheme = MaskScheme::bspline(2);
+  const CurveBatch input = random_curves(rng, 3, 20, 3, 400, 0.5);
+  RefineOptions options;
+  options.levels = 4;
+  options.all_levels = true;
+  const CurveResult whole = gpu().refine(scheme, input, options);
+  {
+    ScopedEnv allocation("SUBDIV_MAX_ALLOCATION", "1M");  // each level fits, the job does not
+    const CurveResult spread = gpu().refine(scheme, input, options);
+    for (std::size_t l = 0; l < whole.levels.size(); ++l)
+      EXPECT_EQ(spread.levels[l].coords, whole.levels[l].coords) << "level " << l;
+    options.levels = 9;
+    EXPECT_THROW(gpu().refine(scheme, input, options), CapacityError);
+    options.levels = 4;
+  }
+  ScopedEnv memory("SUBDIV_DEVICE_MEMORY", "64K");
+  try {
+    gpu().refine(scheme, input, options);
+    FAIL() << "expected a CapacityError";
+  } catch (const CapacityError& e) {
+    EXPECT_GT(e.needed_bytes(), 64u << 10);
+    EXPECT_NE(std::string(e.what()).find("64.0 KiB"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace subdiv::test
