@@ -46,28 +46,32 @@ class GpuMask : public GpuTest, public ::testing::WithParamInterface<Precision> 
 
 TEST_P(GpuMask, RandomBatchesMatchReference) {
   const Precision precision = GetParam();
-  for (const MaskCase& c : mask_cases()) {
-    for (double centre : {0.0, 1.0e4}) {
-      const std::uint64_t seed = fresh_seed();
-      SCOPED_TRACE(seed_note(seed) + ", " + c.scheme.name + ", dim " + std::to_string(c.dim) +
-                   ", levels " + std::to_string(c.levels) + ", centre " + std::to_string(centre));
-      std::mt19937_64 rng(seed);
-      const CurveBatch input = batch_for(rng, c, 7, centre);
-      RefineOptions options;
-      options.levels = c.levels;
-      options.precision = precision;
-      options.all_levels = true;
-      const CurveResult gpu_result = gpu().refine(c.scheme, input, options);
-      const auto cpu = reference::refine_curves(c.scheme, input, c.levels, true);
-      ASSERT_EQ(gpu_result.levels.size(), static_cast<std::size_t>(c.levels) + 1);
-      for (int l = 0; l <= c.levels; ++l) {
-        const CurveBatch& g = gpu_result.levels[l];
-        ASSERT_EQ(g.offsets, cpu[l].offsets) << "level " << l;
-        const double tol = tolerance(precision, l, c.scheme.growth(), max_abs(input.coords));
-        EXPECT_LE(max_abs_diff(g.coords, cpu[l].coords), tol) << "level " << l;
+  // Both kernels: the plain one small jobs get, and the unrolled one (threshold 0).
+  for (const char* unroll_from : {"1000000000", "0"})
+    for (const MaskCase& c : mask_cases()) {
+      ScopedEnv unroll("SUBDIV_UNROLL_FROM", unroll_from);
+      for (double centre : {0.0, 1.0e4}) {
+        const std::uint64_t seed = fresh_seed();
+        SCOPED_TRACE(seed_note(seed) + ", " + c.scheme.name + ", dim " + std::to_string(c.dim) +
+                     ", levels " + std::to_string(c.levels) + ", centre " + std::to_string(centre) +
+                     ", unrolled from " + unroll_from + " points");
+        std::mt19937_64 rng(seed);
+        const CurveBatch input = batch_for(rng, c, 7, centre);
+        RefineOptions options;
+        options.levels = c.levels;
+        options.precision = precision;
+        options.all_levels = true;
+        const CurveResult gpu_result = gpu().refine(c.scheme, input, options);
+        const auto cpu = reference::refine_curves(c.scheme, input, c.levels, true);
+        ASSERT_EQ(gpu_result.levels.size(), static_cast<std::size_t>(c.levels) + 1);
+        for (int l = 0; l <= c.levels; ++l) {
+          const CurveBatch& g = gpu_result.levels[l];
+          ASSERT_EQ(g.offsets, cpu[l].offsets) << "level " << l;
+          const double tol = tolerance(precision, l, c.scheme.growth(), max_abs(input.coords));
+          EXPECT_LE(max_abs_diff(g.coords, cpu[l].coords), tol) << "level " << l;
+        }
       }
     }
-  }
 }
 
 TEST_P(GpuMask, LastLevelOnlyByDefault) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 
 #include "kernel_params.h"
@@ -125,10 +126,12 @@ MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) 
 // lavapipe, which keeps no compiled code in its pipeline cache, every process compiles its
 // pipelines again, and the unrolled one takes over 100 ms where the plain one takes a few.
 bool unrolled(const MaskPlan& plan) {
-  constexpr std::uint64_t kUnrollFrom = 1u << 18;  // output points over all levels
+  std::uint64_t from = 1u << 18;  // output points over all levels
+  // SUBDIV_UNROLL_FROM lowers (or raises) the threshold, so that tests cover both kernels.
+  if (const char* env = std::getenv("SUBDIV_UNROLL_FROM")) from = std::strtoull(env, nullptr, 10);
   std::uint64_t points = 0;
   for (std::size_t l = 1; l < plan.levels.size(); ++l) points += plan.levels[l].points;
-  return plan.window.fast && points >= kUnrollFrom;
+  return plan.window.fast && points >= from;
 }
 
 // The kernel's specialization: dimension, mask length, window, batch or single curve, mask.
