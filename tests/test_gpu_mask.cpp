@@ -105,6 +105,8 @@ TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
   for (int degree : {1, 3, 5}) {
     const MaskScheme scheme = MaskScheme::bspline(degree);
     for (int dim : {1, 3}) {
+      // The unrolled kernel for degrees 3 and 5, the plain one for degree 1.
+      ScopedEnv unroll("SUBDIV_UNROLL_FROM", degree == 1 ? "1000000000" : "0");
       CurveBatch input = random_curves(rng, dim, 40, degree + 1, 200, 0.5, 3.0, 2.0);
       input.add_curve(random_curves(rng, dim, 1, 3000, 3000, 0.0).coords, true);
       input.add_curve(random_curves(rng, dim, 1, 2500, 2500, 0.0).coords, false);
