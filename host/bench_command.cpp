@@ -438,6 +438,27 @@ void time_job(CaseResult& r, Job& job, int runs) {
   r.gpu_ms = spread_of(gpu).median;
 }
 
+// Prepares the case's job (last level only), runs it once, checks the result with `verify`
+// (a wrong result is never timed), then times it.
+template <typename Scheme, typename Batch, typename Verify>
+void verify_then_time(Refiner& refiner, const BenchCase& c, const Scheme& scheme,
+                      const Batch& input, int runs, CaseResult& r, Verify verify) {
+  RefineOptions options;
+  options.levels = c.levels;
+  options.precision = c.precision;
+  options.all_levels = false;
+  PreparedJob job = refiner.prepare(scheme, input, options);
+  r.device_bytes = job.device_bytes();
+  job.run();
+  r.verification = verify(job);
+  if (!r.verification.ok) {
+    r.status = "failed";
+    r.reason = r.verification.failure;
+    return;
+  }
+  time_job(r, job, runs);
+}
+
 void run_mask_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, VerifyMode mode,
                    CaseResult& r) {
   const MaskScheme scheme = mask_of(c);
@@ -446,23 +467,9 @@ void run_mask_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, V
   r.items = input.curve_count();
   r.points = mask_points(input, scheme.support(), c.levels);
   r.bytes_moved = mask_bytes(input, scheme.support(), c.levels, scalar);
-  RefineOptions options;
-  options.levels = c.levels;
-  options.precision = c.precision;
-  options.all_levels = false;
-  PreparedJob job = refiner.prepare(scheme, input, options);
-  r.device_bytes = job.device_bytes();
-  job.run();
-  {
-    const CurveResult result = job.curves();
-    r.verification = verify_curves(scheme, input, result.last(), c.levels, c.precision, mode);
-  }
-  if (!r.verification.ok) {
-    r.status = "failed";
-    r.reason = r.verification.failure;
-    return;
-  }
-  time_job(r, job, runs);
+  verify_then_time(refiner, c, scheme, input, runs, r, [&](const PreparedJob& job) {
+    return verify_curves(scheme, input, job.curves().last(), c.levels, c.precision, mode);
+  });
 }
 
 void run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, VerifyMode mode,
@@ -481,23 +488,9 @@ void run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, Ve
   }
   r.pieces = pieces;
   r.points = pieces * static_cast<std::uint64_t>(scheme.tuple_size);
-  RefineOptions options;
-  options.levels = c.levels;
-  options.precision = c.precision;
-  options.all_levels = false;
-  PreparedJob job = refiner.prepare(scheme, input, options);
-  r.device_bytes = job.device_bytes();
-  job.run();
-  {
-    const PieceResult result = job.pieces();
-    r.verification = verify_pieces(scheme, input, result.last(), c.levels, c.precision, mode);
-  }
-  if (!r.verification.ok) {
-    r.status = "failed";
-    r.reason = r.verification.failure;
-    return;
-  }
-  time_job(r, job, runs);
+  verify_then_time(refiner, c, scheme, input, runs, r, [&](const PreparedJob& job) {
+    return verify_pieces(scheme, input, job.pieces().last(), c.levels, c.precision, mode);
+  });
 }
 
 void run_latency_case(Refiner& refiner, const BenchCase& c, CaseResult& r) {

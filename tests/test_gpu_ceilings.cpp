@@ -2,19 +2,15 @@
 // within limits, even when those limits are lowered) and report positive throughputs.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-
 #include "test_support.hpp"
 
 namespace subdiv::test {
 namespace {
 
 TEST_F(GpuTest, CeilingsAreMeasuredWithinTheDeviceLimits) {
-  ::setenv("SUBDIV_MAX_STORAGE_RANGE", "1M", 1);
-  ::setenv("SUBDIV_MAX_WORKGROUP_COUNT", "100", 1);
+  const ScopedEnv range("SUBDIV_MAX_STORAGE_RANGE", "1M");
+  const ScopedEnv groups("SUBDIV_MAX_WORKGROUP_COUNT", "100");
   const std::vector<DeviceCeiling> ceilings = gpu().measure_ceilings(8u << 20, 3);
-  ::unsetenv("SUBDIV_MAX_STORAGE_RANGE");
-  ::unsetenv("SUBDIV_MAX_WORKGROUP_COUNT");
   ASSERT_EQ(ceilings.size(), 8u);
   for (const DeviceCeiling& c : ceilings) {
     std::printf("[ ceiling  ] %-32s %7.2f GB/s\n", c.name.c_str(), c.gbps);
