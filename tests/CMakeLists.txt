@@ -12,7 +12,7 @@ foreach(src IN LISTS test_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE subdiv_test_support GTest::gtest_main subdiv_warnings)
-  if(name STREQUAL "test_plan")  # a white-box test of the engine's planner
+  if(name MATCHES "^test_(plan|stream_plan)$")  # white-box tests of the engine's planners
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src
                                ${PROJECT_SOURCE_DIR}/shaders)
   endif()

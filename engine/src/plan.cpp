@@ -223,6 +223,27 @@ MaskWindow mask_window(int support, int dim) {
   return w;
 }
 
+bool unroll_mask_kernel(const MaskWindow& window, std::uint64_t outputs_over_levels) {
+  std::uint64_t from = 1u << 18;
+  // SUBDIV_UNROLL_FROM lowers (or raises) the threshold, so that tests cover both kernels.
+  if (const char* env = std::getenv("SUBDIV_UNROLL_FROM")) from = std::strtoull(env, nullptr, 10);
+  return window.fast && outputs_over_levels >= from;
+}
+
+void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels) {
+  if (levels == 0) return;
+  const int support = scheme.support();
+  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+    const auto n = static_cast<std::int64_t>(batch.curve_size(c));
+    // An open curve needs N > K - 2 points to be refined: with fewer its valid domain [k, N]
+    // is empty and its levels shrink away (docs/conventions.md).
+    if (!batch.closed[c] && n <= support - 2)
+      throw InputError("curves[" + std::to_string(c) + "]: an open curve of " + std::to_string(n) +
+                       " points cannot be refined by " + scheme.name + "; it needs at least " +
+                       std::to_string(support - 1) + " points");
+  }
+}
+
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
                    Precision precision, const PlanLimits& limits) {
   MaskPlan plan;
@@ -234,16 +255,10 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   plan.closed.assign(batch.closed.begin(), batch.closed.end());
   const std::uint64_t point_bytes = static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes;
 
+  check_open_curves(scheme, batch, levels);
   std::vector<std::int64_t> sizes(curves);
-  for (std::size_t c = 0; c < curves; ++c) {
+  for (std::size_t c = 0; c < curves; ++c)
     sizes[c] = static_cast<std::int64_t>(batch.curve_size(c));
-    // An open curve needs N > K - 2 points to be refined: with fewer its valid domain [k, N]
-    // is empty and its levels shrink away (docs/conventions.md).
-    if (levels > 0 && !batch.closed[c] && sizes[c] <= plan.support - 2)
-      throw InputError("curves[" + std::to_string(c) + "]: an open curve of " +
-                       std::to_string(sizes[c]) + " points cannot be refined by " + scheme.name +
-                       "; it needs at least " + std::to_string(plan.support - 1) + " points");
-  }
   {
     // What all levels hold, in floating point so that absurd level counts cannot overflow:
     // refused up front with the size the job would need.
@@ -325,6 +340,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;
   check_total(bytes, limits);
+  std::uint64_t outputs = 0;
+  for (std::size_t l = 1; l < plan.levels.size(); ++l) outputs += plan.levels[l].points;
+  plan.unrolled = unroll_mask_kernel(plan.window, outputs);
   return plan;
 }
 

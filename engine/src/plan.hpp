@@ -92,7 +92,19 @@ struct MaskPlan {
   std::vector<std::uint32_t> closed;  // one flag per curve
   std::uint64_t table_entries = 0;    // the largest level table, in uints (see backend.cpp)
   std::uint64_t device_bytes = 0;     // everything the job allocates on the device
+  bool unrolled = false;              // the unrolled kernel (see unroll_mask_kernel)
 };
+
+// Whether a mask job gets the unrolled kernel: for masks short enough (window.fast) when the
+// job's outputs over all its levels reach 2^18 points (SUBDIV_UNROLL_FROM overrides that).
+// Unrolling pays for itself on large jobs only: on lavapipe, which keeps no compiled code in its
+// pipeline cache, every process compiles its pipelines again, and the unrolled one takes over
+// 100 ms where the plain one takes a few. The chunks of a streamed job take the whole job's
+// choice, so that they compute what it would.
+bool unroll_mask_kernel(const MaskWindow& window, std::uint64_t outputs_over_levels);
+
+// Throws InputError for an open curve of the batch too short to be refined `levels` times.
+void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels);
 
 struct IfsChunk {
   std::uint64_t parent_first = 0, parent_count = 0;

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "plan.hpp"
+#include "streamer.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
 #include "subdiv/refine.hpp"
@@ -70,6 +71,43 @@ PlanLimits device_limits(const vk::VulkanBackend& backend, const RefineOptions& 
   return limits;
 }
 
+// Collects a streamed result whole: refine() for a job too large for the device at once.
+class CurveCollector : public ResultSink {
+ public:
+  void begin(const ResultLayout& layout) override {
+    batch.dim = layout.dim;
+    batch.offsets.assign(layout.offsets.begin(), layout.offsets.end());
+    batch.closed.clear();
+    batch.coords.reserve(layout.points * static_cast<std::size_t>(layout.dim));
+  }
+  void write(std::span<const double> coords) override {
+    batch.coords.insert(batch.coords.end(), coords.begin(), coords.end());
+  }
+  CurveBatch batch;
+};
+
+class PieceCollector : public ResultSink {
+ public:
+  void begin(const ResultLayout& layout) override {
+    batch.dim = layout.dim;
+    batch.tuple_size = layout.tuple_size;
+    batch.coords.reserve(layout.points * static_cast<std::size_t>(layout.dim));
+  }
+  void write(std::span<const double> coords) override {
+    batch.coords.insert(batch.coords.end(), coords.begin(), coords.end());
+  }
+  PieceBatch batch;
+};
+
+// The outputs of a mask job over all its levels (for the kernel choice of its chunks).
+std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& curves, int levels) {
+  std::uint64_t total = 0;
+  for (std::size_t c = 0; c < curves.curve_count(); ++c)
+    for (int l = 1; l <= levels; ++l)
+      total += refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(), l);
+  return total;
+}
+
 }  // namespace
 
 class PreparedJob::Impl {
@@ -118,9 +156,33 @@ class Refiner::Impl {
       result.levels = reference::refine_curves(scheme, curves, options.levels, options.all_levels);
       return result;
     }
-    PreparedJob job = prepare(scheme, curves, options);
-    last_timing_ = job.run();
-    return job.curves();
+    std::optional<PreparedJob> job;
+    try {
+      job.emplace(prepare(scheme, curves, options));
+    } catch (const CapacityError&) {
+      if (options.all_levels) throw;
+      // Too large for the device at once: refined in chunks into one batch.
+      CurveCollector collector;
+      stream(scheme, curves, options, collector, result_bytes(scheme, curves, options));
+      collector.batch.closed = curves.closed;
+      CurveResult result;
+      result.levels.push_back(std::move(collector.batch));
+      return result;
+    }
+    last_timing_ = job->run();
+    return job->curves();
+  }
+
+  StreamReport stream(const MaskScheme& scheme, const CurveBatch& curves,
+                      const RefineOptions& options, ResultSink& sink, std::uint64_t held = 0) {
+    check_stream(options);
+    check(scheme, curves, options);
+    check_open_curves(scheme, curves, options.levels);
+    if (vulkan_) check_precision(options.precision);
+    const auto backend = curve_backend(scheme, curves, options);
+    const StreamMemory memory = stream_memory(options, held);
+    const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+    return run_curve_stream(plan, curves, options.levels, backend, sink);
   }
 
   PreparedJob prepare(const MaskScheme& scheme, const CurveBatch& curves,
@@ -156,9 +218,30 @@ class Refiner::Impl {
       result.levels = reference::refine_pieces(scheme, pieces, options.levels, options.all_levels);
       return result;
     }
-    PreparedJob job = prepare(scheme, pieces, options);
-    last_timing_ = job.run();
-    return job.pieces();
+    std::optional<PreparedJob> job;
+    try {
+      job.emplace(prepare(scheme, pieces, options));
+    } catch (const CapacityError&) {
+      if (options.all_levels) throw;
+      PieceCollector collector;
+      stream(scheme, pieces, options, collector, result_bytes(scheme, pieces, options));
+      PieceResult result;
+      result.levels.push_back(std::move(collector.batch));
+      return result;
+    }
+    last_timing_ = job->run();
+    return job->pieces();
+  }
+
+  StreamReport stream(const IfsScheme& scheme, const PieceBatch& pieces,
+                      const RefineOptions& options, ResultSink& sink, std::uint64_t held = 0) {
+    check_stream(options);
+    check(scheme, pieces, options);
+    if (vulkan_) check_precision(options.precision);
+    const auto backend = piece_backend(scheme, options);
+    const StreamMemory memory = stream_memory(options, held);
+    const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+    return run_piece_stream(plan, pieces, options.levels, backend, sink);
   }
 
   PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
@@ -189,12 +272,41 @@ class Refiner::Impl {
     check(scheme, curves, options);
     if (vulkan_) check_precision(options.precision);
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
-    const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options));
-    JobSummary summary = summary_base(plan.device_bytes);
-    for (const MaskLevelPlan& lp : plan.levels)
-      summary.levels.push_back(
-          {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.chunks.size()});
-    return for_backend(summary, static_cast<std::uint64_t>(curves.dim));
+    const auto dim = static_cast<std::uint64_t>(curves.dim);
+    const std::uint64_t scalar = precision == Precision::F32 ? 4 : 8;
+    std::optional<CurveStreamPlan> stream_plan;
+    StreamPeak peak;
+    if (!options.all_levels) {
+      check_open_curves(scheme, curves, options.levels);
+      const auto backend = curve_backend(scheme, curves, options);
+      const StreamMemory memory = stream_memory(options, 0);
+      stream_plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+      peak = stream_peak(*stream_plan, curves, options.levels, memory, backend);
+    }
+    if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
+      const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options));
+      JobSummary summary = summary_base(plan.device_bytes);
+      for (const MaskLevelPlan& lp : plan.levels)
+        summary.levels.push_back(
+            {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.chunks.size(), 1});
+      summary.chunk_points = plan.levels.back().points;
+      summary.stream_peak_bytes = peak.total;
+      return for_backend(summary, dim);
+    }
+    JobSummary summary = summary_base(peak.device);
+    for (int l = 0; l <= options.levels; ++l) {
+      std::uint64_t points = 0;
+      for (std::size_t c = 0; c < curves.curve_count(); ++c)
+        points += refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(), l);
+      const std::uint64_t chunks = l <= stream_plan->split_level ? 1 : stream_plan->chunks.size();
+      summary.levels.push_back({points, 0, points * dim * scalar, 0, chunks});
+    }
+    summary.chunks = stream_plan->chunks.size();
+    summary.split_level = stream_plan->split_level;
+    for (const CurveChunk& chunk : stream_plan->chunks)
+      summary.chunk_points = std::max(summary.chunk_points, chunk.produced);
+    summary.stream_peak_bytes = peak.total;
+    return summary;
   }
 
   JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,
@@ -202,14 +314,44 @@ class Refiner::Impl {
     check(scheme, pieces, options);
     if (vulkan_) check_precision(options.precision);
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
-    const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, precision, limits(options));
-    JobSummary summary = summary_base(plan.device_bytes);
-    const auto r = static_cast<std::uint64_t>(plan.tuple_size);
-    for (const IfsLevelPlan& lp : plan.levels)
-      summary.levels.push_back({lp.pieces * r, lp.pieces,
-                                lp.device_pieces * r * plan.dim * plan.scalar_bytes,
-                                lp.chunks.size()});
-    return for_backend(summary, static_cast<std::uint64_t>(pieces.dim));
+    const auto dim = static_cast<std::uint64_t>(pieces.dim);
+    const auto r = static_cast<std::uint64_t>(pieces.tuple_size);
+    const std::uint64_t scalar = precision == Precision::F32 ? 4 : 8;
+    std::optional<PieceStreamPlan> stream_plan;
+    StreamPeak peak;
+    if (!options.all_levels) {
+      const auto backend = piece_backend(scheme, options);
+      const StreamMemory memory = stream_memory(options, 0);
+      stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+      peak = stream_peak(*stream_plan, pieces, options.levels, memory, backend);
+    }
+    if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
+      const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, precision, limits(options));
+      JobSummary summary = summary_base(plan.device_bytes);
+      for (const IfsLevelPlan& lp : plan.levels)
+        summary.levels.push_back({lp.pieces * r, lp.pieces,
+                                  lp.device_pieces * r * plan.dim * plan.scalar_bytes,
+                                  lp.chunks.size(), 1});
+      summary.chunk_points = plan.levels.back().pieces * r;
+      summary.stream_peak_bytes = peak.total;
+      return for_backend(summary, dim);
+    }
+    JobSummary summary = summary_base(peak.device);
+    std::uint64_t level_pieces = pieces.piece_count();
+    for (int l = 0; l <= options.levels; ++l) {
+      const std::uint64_t chunks = l <= stream_plan->split_level ? 1 : stream_plan->chunks.size();
+      summary.levels.push_back(
+          {level_pieces * r, level_pieces, level_pieces * r * dim * scalar, 0, chunks});
+      level_pieces *= static_cast<std::uint64_t>(scheme.map_count());
+    }
+    summary.chunks = stream_plan->chunks.size();
+    summary.split_level = stream_plan->split_level;
+    const std::uint64_t subtree =
+        stream_plan->pieces / std::max<std::uint64_t>(1, stream_plan->split_pieces);
+    for (const PieceChunk& chunk : stream_plan->chunks)
+      summary.chunk_points = std::max(summary.chunk_points, chunk.count * subtree * r);
+    summary.stream_peak_bytes = peak.total;
+    return summary;
   }
 
   Backend backend() const { return options_.backend; }
@@ -221,6 +363,98 @@ class Refiner::Impl {
   }
 
  private:
+  static void check_stream(const RefineOptions& options) {
+    if (options.all_levels)
+      throw InputError("all_levels: a streamed job delivers its last level only");
+  }
+
+  // What a job may hold at once: its memory limit, else all there is (the device's limits
+  // still apply, through the plans the backends measure).
+  StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held) const {
+    StreamMemory memory;
+    memory.limit = options.memory_limit.value_or(~std::uint64_t{0} >> 2);
+    memory.held = held;
+    memory.scalar_bytes = vulkan_ && options.precision == Precision::F32 ? 4 : 8;
+    memory.max_chunk_points = options.max_chunk_points;
+    return memory;
+  }
+
+  // The bytes of a whole last level in doubles, as refine() returns it.
+  static std::uint64_t result_bytes(const MaskScheme& scheme, const CurveBatch& curves,
+                                    const RefineOptions& options) {
+    std::uint64_t points = 0;
+    for (std::size_t c = 0; c < curves.curve_count(); ++c)
+      points += refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(),
+                             options.levels);
+    return points * static_cast<std::uint64_t>(curves.dim) * sizeof(double);
+  }
+  static std::uint64_t result_bytes(const IfsScheme& scheme, const PieceBatch& pieces,
+                                    const RefineOptions& options) {
+    double bytes = static_cast<double>(pieces.coords.size()) * sizeof(double);
+    for (int l = 0; l < options.levels; ++l) bytes *= scheme.map_count();
+    return bytes >= 4e18 ? ~std::uint64_t{0} >> 2 : static_cast<std::uint64_t>(bytes);
+  }
+
+  PlanLimits chunk_limits(const RefineOptions& options, std::uint64_t may_hold) const {
+    PlanLimits limits = this->limits(options);
+    limits.memory = std::min(limits.memory, may_hold);
+    return limits;
+  }
+
+  // The backend a streamed mask job's chunks run on. Every chunk gets the kernel the whole job
+  // would (plan.unrolled), so that it computes the same numbers.
+  StreamBackend<CurveBatch> curve_backend(const MaskScheme& scheme, const CurveBatch& curves,
+                                          const RefineOptions& options) {
+    StreamBackend<CurveBatch> backend;
+    const Precision precision = vulkan_ ? options.precision : Precision::F64;
+    backend.measure = [this, &scheme, options, precision](const CurveBatch& batch, int levels,
+                                                          std::uint64_t may_hold) {
+      return plan_mask(scheme, batch, levels, precision, chunk_limits(options, may_hold))
+          .device_bytes;
+    };
+    if (!vulkan_) {
+      backend.refine = [&scheme](const CurveBatch& batch, int levels) {
+        return std::move(reference::refine_curves(scheme, batch, levels).back());
+      };
+      return backend;
+    }
+    const bool unroll = unroll_mask_kernel(mask_window(scheme.support(), curves.dim),
+                                           outputs_over_levels(scheme, curves, options.levels));
+    backend.refine = [this, &scheme, options, unroll](const CurveBatch& batch, int levels) {
+      auto plan = std::make_shared<MaskPlan>(
+          plan_mask(scheme, batch, levels, options.precision, device_limits(*vulkan_, options)));
+      plan->unrolled = unroll;
+      std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
+      job->run();
+      return std::move(job->curves().levels.back());
+    };
+    return backend;
+  }
+
+  StreamBackend<PieceBatch> piece_backend(const IfsScheme& scheme, const RefineOptions& options) {
+    StreamBackend<PieceBatch> backend;
+    const Precision precision = vulkan_ ? options.precision : Precision::F64;
+    backend.measure = [this, &scheme, options, precision](const PieceBatch& batch, int levels,
+                                                          std::uint64_t may_hold) {
+      return plan_ifs(scheme, batch, levels, precision, chunk_limits(options, may_hold))
+          .device_bytes;
+    };
+    if (!vulkan_) {
+      backend.refine = [&scheme](const PieceBatch& batch, int levels) {
+        return std::move(reference::refine_pieces(scheme, batch, levels).back());
+      };
+      return backend;
+    }
+    backend.refine = [this, &scheme, options](const PieceBatch& batch, int levels) {
+      const IfsPlan plan =
+          plan_ifs(scheme, batch, levels, options.precision, device_limits(*vulkan_, options));
+      std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
+      job->run();
+      return std::move(job->pieces().levels.back());
+    };
+    return backend;
+  }
+
   PlanLimits limits(const RefineOptions& options) const {
     return vulkan_ ? device_limits(*vulkan_, options) : host_limits(options);
   }
@@ -272,6 +506,16 @@ CurveResult Refiner::refine(const MaskScheme& scheme, const CurveBatch& curves,
 PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
                             const RefineOptions& options) {
   return impl_->refine(scheme, pieces, options);
+}
+
+StreamReport Refiner::stream(const MaskScheme& scheme, const CurveBatch& curves,
+                             const RefineOptions& options, ResultSink& sink) {
+  return impl_->stream(scheme, curves, options, sink);
+}
+
+StreamReport Refiner::stream(const IfsScheme& scheme, const PieceBatch& pieces,
+                             const RefineOptions& options, ResultSink& sink) {
+  return impl_->stream(scheme, pieces, options, sink);
 }
 
 PreparedJob Refiner::prepare(const MaskScheme& scheme, const CurveBatch& curves,

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,8 @@ struct RefineOptions {
   bool all_levels = false;                    // return every level, the input first
   bool allow_non_affine = false;              // accept masks / maps that are not affine
   std::optional<std::uint64_t> memory_limit;  // bytes the job may hold (device and host)
+  // Streaming only: the most output points one chunk may hold (0: as many as memory allows).
+  std::uint64_t max_chunk_points = 0;
 };
 
 // Results: one batch per level returned (only the last unless all_levels).
@@ -61,11 +64,48 @@ struct JobSummary {
     std::uint64_t bytes = 0;   // the level's buffer on the device, ghosts and padding
                                // included (on the CPU: the reference's array of doubles)
     std::uint64_t dispatches =
-        0;  // compute dispatches that make it (0 for the input and on the CPU)
+        0;  // compute dispatches that make it (0 for the input, on the CPU and when streamed)
+    std::uint64_t chunks = 1;  // chunks that make it, one after another (streamed levels)
   };
   std::vector<Level> levels;       // the input first
   std::uint64_t device_bytes = 0;  // everything the job allocates on the device (CPU: in memory)
   std::string device;              // the device it would run on ("CPU reference" on the CPU)
+  // Streaming (Refiner::stream): how the job is cut, and the memory it holds at its peak. When
+  // streamed, levels past the split list their logical bytes (points x dim x scalar) and
+  // device_bytes is the largest of the split level's and the chunks' device jobs.
+  std::uint64_t chunks = 1;             // 1: the job runs whole
+  int split_level = 0;                  // levels refined whole before the chunks
+  std::uint64_t chunk_points = 0;       // the most output points one chunk computes
+  std::uint64_t stream_peak_bytes = 0;  // device and host bytes held at once, results included
+};
+
+// The shape of a job's last level, known before it runs: what a streamed job will deliver.
+struct ResultLayout {
+  int dim = 2;
+  std::uint64_t points = 0;            // points of the last level (pieces x r for IFS)
+  std::vector<std::uint64_t> offsets;  // curves: curve c is points offsets[c] .. offsets[c+1]-1
+  int tuple_size = 0;                  // IFS: points per piece (0 for curves)
+  std::uint64_t pieces = 0;            // IFS: pieces of the last level
+  std::uint64_t roots = 0;             // IFS: root pieces (pieces / roots per root)
+};
+
+// Where a streamed job delivers its last level: begin() once with the layout, then write() with
+// the coordinates (dim per point) of consecutive points, in order, in parts of whole points,
+// until layout.points have come. write() runs on a thread of the job's own while the next chunk
+// is refined; an exception it throws stops the job and is rethrown by Refiner::stream.
+class ResultSink {
+ public:
+  virtual ~ResultSink() = default;
+  virtual void begin(const ResultLayout& layout) = 0;
+  virtual void write(std::span<const double> coords) = 0;
+};
+
+// How a streamed job was cut (see JobSummary for the plan before it runs).
+struct StreamReport {
+  std::uint64_t chunks = 0;             // chunks refined one after another
+  int split_level = 0;                  // levels refined whole before the chunks
+  std::uint64_t peak_chunk_points = 0;  // the most output points one chunk computed
+  double wall_ms = 0;                   // the whole job, from the first level to the last write
 };
 
 // How long one run of a job took on the device.
@@ -117,12 +157,21 @@ class Refiner {
   PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
                      const RefineOptions& options = {});
 
+  // Refines a job of any size with bounded memory: cut into chunks (windows of curves with a
+  // halo, IFS subtrees) when it does not fit the device or options.memory_limit at once, each
+  // refined in turn while the previous one is written; the last level goes to `sink` in order,
+  // bit-identical to refine()'s. Throws CapacityError up front when not even one chunk fits.
+  StreamReport stream(const MaskScheme& scheme, const CurveBatch& curves,
+                      const RefineOptions& options, ResultSink& sink);
+  StreamReport stream(const IfsScheme& scheme, const PieceBatch& pieces,
+                      const RefineOptions& options, ResultSink& sink);
+
   // Sets a job up on the device without running it (Vulkan backend; throws on the CPU one).
   PreparedJob prepare(const MaskScheme& scheme, const CurveBatch& curves,
                       const RefineOptions& options = {});
   PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
                       const RefineOptions& options = {});
-  // Plans a job as refine() would, checks it, and describes it without running it.
+  // Plans a job as stream() would, checks it, and describes it without running it.
   JobSummary summarize(const MaskScheme& scheme, const CurveBatch& curves,
                        const RefineOptions& options = {});
   JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,

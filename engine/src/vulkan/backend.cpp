@@ -122,23 +122,11 @@ MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) 
   return t;
 }
 
-// Whether a mask job gets the unrolled kernel. Unrolling pays for itself on large jobs only: on
-// lavapipe, which keeps no compiled code in its pipeline cache, every process compiles its
-// pipelines again, and the unrolled one takes over 100 ms where the plain one takes a few.
-bool unrolled(const MaskPlan& plan) {
-  std::uint64_t from = 1u << 18;  // output points over all levels
-  // SUBDIV_UNROLL_FROM lowers (or raises) the threshold, so that tests cover both kernels.
-  if (const char* env = std::getenv("SUBDIV_UNROLL_FROM")) from = std::strtoull(env, nullptr, 10);
-  std::uint64_t points = 0;
-  for (std::size_t l = 1; l < plan.levels.size(); ++l) points += plan.levels[l].points;
-  return plan.window.fast && points >= from;
-}
-
 // The kernel's specialization: dimension, mask length, window, batch or single curve, mask.
 Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& scheme, bool batch) {
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.support).set(3, plan.window.pre).set(4, plan.window.load);
-  spec.set(5, static_cast<std::uint32_t>(unrolled(plan)));  // bool constants are 32 bits
+  spec.set(5, static_cast<std::uint32_t>(plan.unrolled));  // bool constants are 32 bits
   spec.set(6, static_cast<std::uint32_t>(batch));
   for (int i = 0; i < std::min(plan.support, SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
     const double s = scheme.coefficients[static_cast<std::size_t>(i)];

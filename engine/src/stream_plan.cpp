@@ -1,0 +1,157 @@
+#include "stream_plan.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "subdiv/error.hpp"
+
+namespace subdiv {
+
+namespace {
+
+constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+
+// floor(a / b) for b > 0 and a of either sign.
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+
+std::int64_t ceil_div(std::int64_t a, std::int64_t b) { return -floor_div(-a, b); }
+
+// Levels below the split: as many as `levels` allows while one split-level item expands to at
+// most `max_expansion` outputs (growth^below). Returns them and sets `expansion`.
+int levels_below_split(int levels, std::uint64_t growth, std::uint64_t max_expansion,
+                       std::uint64_t& expansion) {
+  int below = 0;
+  expansion = 1;
+  while (below < levels && growth > 1 && expansion <= max_expansion / growth) {
+    expansion *= growth;
+    ++below;
+  }
+  if (growth <= 1) below = levels;
+  return below;
+}
+
+// Windows of one curve, each keeping at most `span` outputs: the outputs [i0, i1) of a curve of
+// n points (closed or open) under a mask of support K refined `levels` (>= 1) times.
+CurvePart window_part(std::uint64_t curve, std::uint64_t n, bool closed, int support, int levels,
+                      std::int64_t i0, std::int64_t i1) {
+  const std::int64_t expansion = std::int64_t{1} << levels;  // E = 2^levels
+  // Level `levels` output m of an open refinement of points [first, end) is
+  // sum over its mask of those points; the first one kept is m = E*first + (K-2)(E-1).
+  const std::int64_t halo = static_cast<std::int64_t>(support - 2) * (expansion - 1);
+  CurvePart part;
+  part.curve = curve;
+  part.window = true;
+  std::int64_t end = 0;
+  if (closed) {
+    // Output i of the closed curve is m = i; its points wrap with period n.
+    part.first = floor_div(i0 - halo, expansion);
+    end = ceil_div(i1, expansion);
+  } else {
+    // Output i of the open curve is m = i + (K-2)(E-1).
+    part.first = floor_div(i0, expansion);
+    end = std::min<std::int64_t>(ceil_div(i1 + halo, expansion), static_cast<std::int64_t>(n));
+  }
+  const std::int64_t origin = closed ? 0 : halo;  // m of output 0
+  part.count = static_cast<std::uint64_t>(end - part.first);
+  part.skip = static_cast<std::uint64_t>(i0 + origin - (expansion * part.first + halo));
+  part.keep = static_cast<std::uint64_t>(i1 - i0);
+  return part;
+}
+
+}  // namespace
+
+std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels) {
+  for (int l = 0; l < levels && n > 0; ++l) {
+    if (n >= kSaturated / 2) return kSaturated;
+    const auto shrink = static_cast<std::uint64_t>(support - 2);
+    n = closed ? 2 * n : (2 * n > shrink ? 2 * n - shrink : 0);
+  }
+  return n;
+}
+
+CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
+                                  const std::vector<std::uint8_t>& closed, int support, int levels,
+                                  std::uint64_t chunk_points) {
+  if (chunk_points < 64)
+    throw CapacityError("a chunk must hold at least 64 points, got " + std::to_string(chunk_points),
+                        64);
+  CurveStreamPlan plan;
+  // One point's outputs stay within 1/32 of a chunk, so that a window's halo wastes little.
+  std::uint64_t grown = 1;
+  const int below = levels_below_split(levels, 2, chunk_points / 32, grown);
+  plan.split_level = levels - below;
+  const auto expansion = static_cast<std::int64_t>(grown);
+
+  plan.offsets.push_back(0);
+  for (std::size_t c = 0; c < sizes.size(); ++c) {
+    const bool is_closed = closed[c] != 0;
+    const std::uint64_t split = refined_size(sizes[c], is_closed, support, plan.split_level);
+    plan.split_sizes.push_back(split);
+    plan.offsets.push_back(plan.offsets.back() + refined_size(split, is_closed, support, below));
+  }
+
+  CurveChunk current;
+  const auto close_chunk = [&] {
+    if (!current.parts.empty()) plan.chunks.push_back(std::move(current));
+    current = CurveChunk{};
+  };
+  const auto add = [&](const CurvePart& part, std::uint64_t produced) {
+    if (!current.parts.empty() && current.produced + produced > chunk_points) close_chunk();
+    current.parts.push_back(part);
+    current.points += part.keep;
+    current.produced += produced;
+  };
+  for (std::size_t c = 0; c < sizes.size(); ++c) {
+    const std::uint64_t outputs = plan.offsets[c + 1] - plan.offsets[c];
+    if (outputs <= chunk_points || below == 0) {
+      CurvePart whole;
+      whole.curve = c;
+      whole.count = plan.split_sizes[c];
+      whole.keep = outputs;
+      add(whole, outputs);
+      continue;
+    }
+    // A window computes at most 2E outputs it drops (its halo's), so it keeps chunk - 2E.
+    const auto span = static_cast<std::int64_t>(chunk_points) - 2 * expansion;
+    for (std::int64_t i0 = 0; i0 < static_cast<std::int64_t>(outputs); i0 += span) {
+      const std::int64_t i1 = std::min(i0 + span, static_cast<std::int64_t>(outputs));
+      const CurvePart part =
+          window_part(c, plan.split_sizes[c], closed[c] != 0, support, below, i0, i1);
+      const std::uint64_t produced =
+          static_cast<std::uint64_t>(expansion) * part.count -
+          static_cast<std::uint64_t>(support - 2) * static_cast<std::uint64_t>(expansion - 1);
+      add(part, produced);
+    }
+  }
+  close_chunk();
+  return plan;
+}
+
+PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
+                                  std::uint64_t chunk_pieces) {
+  if (chunk_pieces < 1) throw CapacityError("a chunk must hold at least one piece", 1);
+  const auto m = static_cast<std::uint64_t>(maps);
+  PieceStreamPlan plan;
+  // The smallest split level whose subtrees fit a chunk: m^(levels - e) <= chunk_pieces.
+  std::uint64_t subtree = 1;
+  const int below = levels_below_split(levels, m, chunk_pieces, subtree);
+  plan.split_level = levels - below;
+  plan.split_pieces = roots;
+  for (int l = 0; l < plan.split_level; ++l) {
+    if (plan.split_pieces > kSaturated / m)
+      throw CapacityError("the job has more than 2^62 pieces", kSaturated);
+    plan.split_pieces *= m;
+  }
+  if (plan.split_pieces > kSaturated / subtree)
+    throw CapacityError("the job has more than 2^62 pieces", kSaturated);
+  plan.pieces = plan.split_pieces * subtree;
+  const std::uint64_t per_chunk = std::max<std::uint64_t>(1, chunk_pieces / subtree);
+  for (std::uint64_t first = 0; first < plan.split_pieces; first += per_chunk)
+    plan.chunks.push_back({first, std::min(per_chunk, plan.split_pieces - first)});
+  return plan;
+}
+
+}  // namespace subdiv

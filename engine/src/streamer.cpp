@@ -1,0 +1,309 @@
+#include "streamer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <future>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "plan.hpp"
+#include "subdiv/error.hpp"
+
+namespace subdiv {
+
+namespace {
+
+constexpr std::uint64_t kDouble = sizeof(double);
+
+std::uint64_t batch_bytes(const CurveBatch& b) {
+  return b.coords.size() * kDouble + b.offsets.size() * sizeof(std::size_t) + b.closed.size();
+}
+std::uint64_t batch_bytes(const PieceBatch& b) { return b.coords.size() * kDouble; }
+
+// A batch with the split level's sizes and flags but no coordinates, for planning.
+CurveBatch sizes_only(const CurveStreamPlan& plan, const CurveBatch& input) {
+  CurveBatch split;
+  split.dim = input.dim;
+  split.closed = input.closed;
+  split.offsets.assign(1, 0);
+  for (std::uint64_t n : plan.split_sizes) split.offsets.push_back(split.offsets.back() + n);
+  return split;
+}
+
+// The bytes a curve chunk holds besides the backend's: its input and two results (the one being
+// written and the one being made).
+std::uint64_t host_bytes(const CurveChunk& chunk, const CurveBatch& batch) {
+  const auto dim = static_cast<std::uint64_t>(batch.dim);
+  const std::uint64_t per_curve = sizeof(std::size_t) + 1;
+  return batch_bytes(batch) + 2 * (chunk.produced * dim * kDouble + chunk.parts.size() * per_curve);
+}
+
+// Halves the chunk size until every chunk fits; `attempt(points)` returns the peak it holds or
+// throws CapacityError.
+template <typename Attempt>
+auto shrink_until_fits(std::uint64_t points, std::uint64_t smallest, const StreamMemory& memory,
+                       Attempt attempt) {
+  for (;;) {
+    try {
+      return attempt(points);
+    } catch (const CapacityError& e) {
+      if (points / 2 < smallest)
+        throw CapacityError("the job does not fit in " + format_bytes(memory.limit) +
+                                " even in the smallest chunks: " + e.what(),
+                            e.needed_bytes());
+      points /= 2;
+    }
+  }
+}
+
+std::uint64_t remaining(const StreamMemory& memory, std::uint64_t used, const char* what) {
+  if (used > memory.limit)
+    throw CapacityError(std::string(what) + " needs " + format_bytes(used) + " with the input",
+                        used);
+  return memory.limit - used;
+}
+
+// The first guess at a chunk's output points: what the memory left holds at about
+// dim * (2 levels of the backend's scalars + 2 results in doubles) bytes a point.
+std::uint64_t first_guess(const StreamMemory& memory, std::uint64_t used, std::uint64_t point_dim,
+                          std::uint64_t total) {
+  const std::uint64_t left = memory.limit > used ? memory.limit - used : 0;
+  std::uint64_t points = left / (point_dim * (2 * memory.scalar_bytes + 2 * kDouble)) / 10 * 9;
+  if (memory.max_chunk_points > 0) points = std::min(points, memory.max_chunk_points);
+  return std::max<std::uint64_t>(std::min(points, std::max<std::uint64_t>(total, 1)), 1);
+}
+
+StreamPeak curve_peak(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
+                      const StreamMemory& memory, const StreamBackend<CurveBatch>& backend) {
+  const std::uint64_t held = memory.held + batch_bytes(input);
+  const CurveBatch split = sizes_only(plan, input);
+  std::uint64_t split_bytes = 0;
+  StreamPeak peak{held, 0};
+  if (plan.split_level > 0) {
+    // The split level is held as a batch of doubles from its run to the last chunk.
+    split_bytes = split.offsets.back() * input.dim * kDouble + batch_bytes(split);
+    const std::uint64_t may_hold = remaining(memory, held + split_bytes, "the split level");
+    peak.device = backend.measure(input, plan.split_level, may_hold);
+    peak.total = held + split_bytes + peak.device;
+  }
+  const int below = levels - plan.split_level;
+  for (const CurveChunk& chunk : plan.chunks) {
+    const CurveBatch batch = chunk_batch(chunk, split, false);
+    const std::uint64_t host = host_bytes(chunk, batch) + batch.point_count() * input.dim * kDouble;
+    const std::uint64_t may_hold = remaining(memory, held + split_bytes + host, "a chunk");
+    const std::uint64_t device = backend.measure(batch, below, may_hold);
+    peak.device = std::max(peak.device, device);
+    peak.total = std::max(peak.total, held + split_bytes + host + device);
+  }
+  return peak;
+}
+
+StreamPeak piece_peak(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
+                      const StreamMemory& memory, const StreamBackend<PieceBatch>& backend) {
+  const std::uint64_t held = memory.held + batch_bytes(input);
+  const std::uint64_t piece_bytes =
+      static_cast<std::uint64_t>(input.tuple_size) * input.dim * kDouble;
+  std::uint64_t split_bytes = 0;
+  StreamPeak peak{held, 0};
+  if (plan.split_level > 0) {
+    split_bytes = plan.split_pieces * piece_bytes;
+    const std::uint64_t may_hold = remaining(memory, held + split_bytes, "the split level");
+    peak.device = backend.measure(input, plan.split_level, may_hold);
+    peak.total = held + split_bytes + peak.device;
+  }
+  const int below = levels - plan.split_level;
+  const std::uint64_t subtree = plan.split_pieces > 0 ? plan.pieces / plan.split_pieces : 1;
+  for (std::size_t i = 0; i < plan.chunks.size() && i < 2; ++i) {  // all but the last are alike
+    const PieceChunk& chunk = i == 0 ? plan.chunks.front() : plan.chunks.back();
+    PieceBatch batch;
+    batch.dim = input.dim;
+    batch.tuple_size = input.tuple_size;
+    batch.coords.resize(chunk.count * input.tuple_size * input.dim);
+    const std::uint64_t host = chunk.count * piece_bytes + 2 * chunk.count * subtree * piece_bytes;
+    const std::uint64_t may_hold = remaining(memory, held + split_bytes + host, "a chunk");
+    const std::uint64_t device = backend.measure(batch, below, may_hold);
+    peak.device = std::max(peak.device, device);
+    peak.total = std::max(peak.total, held + split_bytes + host + device);
+  }
+  return peak;
+}
+
+// Hands results to the sink on a thread of its own, one at a time: the next chunk is refined
+// while the previous one is written. Waits for the pending write before a new one and on exit.
+class Writer {
+ public:
+  template <typename Write>
+  void submit(Write write) {
+    finish();
+    pending_ = std::async(std::launch::async, std::move(write));
+  }
+  void finish() {
+    if (pending_.valid()) pending_.get();  // rethrows what the sink threw
+  }
+
+ private:
+  std::future<void> pending_;
+};
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+}  // namespace
+
+CurveBatch chunk_batch(const CurveChunk& chunk, const CurveBatch& split, bool with_coords) {
+  CurveBatch batch;
+  batch.dim = split.dim;
+  const auto dim = static_cast<std::size_t>(split.dim);
+  for (const CurvePart& part : chunk.parts) {
+    const auto c = static_cast<std::size_t>(part.curve);
+    const std::size_t n = split.curve_size(c);
+    const bool closed = split.closed[c] != 0;
+    const std::size_t count = part.window ? part.count : n;
+    batch.offsets.push_back(batch.offsets.back() + count);
+    batch.closed.push_back(part.window ? 0 : static_cast<std::uint8_t>(closed));
+    if (!with_coords) continue;
+    const std::span<const double> curve = split.curve(c);
+    if (!part.window) {
+      batch.coords.insert(batch.coords.end(), curve.begin(), curve.end());
+      continue;
+    }
+    // A window's points; a closed curve's wrap around (a true modulo, first may be negative).
+    const auto period = static_cast<std::int64_t>(n);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::int64_t at = part.first + static_cast<std::int64_t>(i);
+      const auto src = static_cast<std::size_t>(((at % period) + period) % period);
+      batch.coords.insert(batch.coords.end(),
+                          curve.begin() + static_cast<std::ptrdiff_t>(src * dim),
+                          curve.begin() + static_cast<std::ptrdiff_t>((src + 1) * dim));
+    }
+  }
+  return batch;
+}
+
+CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input, int levels,
+                               const StreamMemory& memory,
+                               const StreamBackend<CurveBatch>& backend) {
+  std::vector<std::uint64_t> sizes(input.curve_count());
+  for (std::size_t c = 0; c < sizes.size(); ++c) sizes[c] = input.curve_size(c);
+  std::uint64_t total = 0;
+  for (std::size_t c = 0; c < sizes.size(); ++c)
+    total += refined_size(sizes[c], input.closed[c] != 0, scheme.support(), levels);
+  const std::uint64_t guess =
+      std::max<std::uint64_t>(64, first_guess(memory, memory.held + batch_bytes(input),
+                                              static_cast<std::uint64_t>(input.dim), total));
+  return shrink_until_fits(guess, 64, memory, [&](std::uint64_t points) {
+    CurveStreamPlan plan = plan_curve_stream(sizes, input.closed, scheme.support(), levels, points);
+    curve_peak(plan, input, levels, memory, backend);
+    return plan;
+  });
+}
+
+PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input, int levels,
+                               const StreamMemory& memory,
+                               const StreamBackend<PieceBatch>& backend) {
+  const auto r = static_cast<std::uint64_t>(input.tuple_size);
+  double total = static_cast<double>(input.piece_count());
+  for (int l = 0; l < levels; ++l) total *= scheme.map_count();
+  StreamMemory per_piece = memory;  // the cap counts points; chunks of pieces hold r each
+  if (memory.max_chunk_points > 0)
+    per_piece.max_chunk_points = std::max<std::uint64_t>(1, memory.max_chunk_points / r);
+  const std::uint64_t points = first_guess(per_piece, memory.held + batch_bytes(input),
+                                           r * static_cast<std::uint64_t>(input.dim),
+                                           static_cast<std::uint64_t>(std::min(total, 4e18)));
+  return shrink_until_fits(points, 1, memory, [&](std::uint64_t pieces) {
+    PieceStreamPlan plan =
+        plan_piece_stream(input.piece_count(), scheme.map_count(), levels, pieces);
+    piece_peak(plan, input, levels, memory, backend);
+    return plan;
+  });
+}
+
+StreamPeak stream_peak(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
+                       const StreamMemory& memory, const StreamBackend<CurveBatch>& backend) {
+  return curve_peak(plan, input, levels, memory, backend);
+}
+
+StreamPeak stream_peak(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
+                       const StreamMemory& memory, const StreamBackend<PieceBatch>& backend) {
+  return piece_peak(plan, input, levels, memory, backend);
+}
+
+StreamReport run_curve_stream(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
+                              const StreamBackend<CurveBatch>& backend, ResultSink& sink) {
+  const auto start = std::chrono::steady_clock::now();
+  ResultLayout layout;
+  layout.dim = input.dim;
+  layout.offsets = plan.offsets;
+  layout.points = plan.offsets.back();
+  sink.begin(layout);
+
+  std::optional<CurveBatch> refined_split;
+  if (plan.split_level > 0) refined_split = backend.refine(input, plan.split_level);
+  const CurveBatch& split = refined_split ? *refined_split : input;
+  const int below = levels - plan.split_level;
+  const auto dim = static_cast<std::size_t>(input.dim);
+
+  StreamReport report;
+  report.split_level = plan.split_level;
+  Writer writer;
+  for (const CurveChunk& chunk : plan.chunks) {
+    auto result = std::make_shared<CurveBatch>(backend.refine(chunk_batch(chunk, split), below));
+    report.peak_chunk_points = std::max(report.peak_chunk_points, chunk.produced);
+    ++report.chunks;
+    writer.submit([&sink, &chunk, dim, result] {
+      for (std::size_t i = 0; i < chunk.parts.size(); ++i) {
+        const CurvePart& part = chunk.parts[i];
+        const std::span<const double> curve = result->curve(i);
+        sink.write(curve.subspan(part.skip * dim, part.keep * dim));
+      }
+    });
+  }
+  writer.finish();
+  report.wall_ms = elapsed_ms(start);
+  return report;
+}
+
+StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
+                              const StreamBackend<PieceBatch>& backend, ResultSink& sink) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = static_cast<std::uint64_t>(input.tuple_size);
+  ResultLayout layout;
+  layout.dim = input.dim;
+  layout.tuple_size = input.tuple_size;
+  layout.pieces = plan.pieces;
+  layout.roots = input.piece_count();
+  layout.points = plan.pieces * r;
+  sink.begin(layout);
+
+  std::optional<PieceBatch> refined_split;
+  if (plan.split_level > 0) refined_split = backend.refine(input, plan.split_level);
+  const PieceBatch& split = refined_split ? *refined_split : input;
+  const int below = levels - plan.split_level;
+  const std::size_t piece_scalars = static_cast<std::size_t>(r) * input.dim;
+  const std::uint64_t subtree = plan.split_pieces > 0 ? plan.pieces / plan.split_pieces : 1;
+
+  StreamReport report;
+  report.split_level = plan.split_level;
+  Writer writer;
+  for (const PieceChunk& chunk : plan.chunks) {
+    PieceBatch batch;
+    batch.dim = input.dim;
+    batch.tuple_size = input.tuple_size;
+    batch.coords.assign(
+        split.coords.begin() + static_cast<std::ptrdiff_t>(chunk.first * piece_scalars),
+        split.coords.begin() +
+            static_cast<std::ptrdiff_t>((chunk.first + chunk.count) * piece_scalars));
+    auto result = std::make_shared<PieceBatch>(backend.refine(batch, below));
+    report.peak_chunk_points = std::max(report.peak_chunk_points, chunk.count * subtree * r);
+    ++report.chunks;
+    writer.submit([&sink, result] { sink.write(result->coords); });
+  }
+  writer.finish();
+  report.wall_ms = elapsed_ms(start);
+  return report;
+}
+
+}  // namespace subdiv

@@ -1,0 +1,62 @@
+// Running a job in chunks (stream_plan.hpp): choosing the chunk size that keeps the job within
+// its memory, then refining the split level and every chunk through a backend, and handing the
+// kept outputs to the sink in order from a writer thread while the next chunk is refined.
+// Backends enter as two functions, so that the CPU reference and the Vulkan backend stream
+// through the same code.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+#include "stream_plan.hpp"
+#include "subdiv/geometry.hpp"
+#include "subdiv/refine.hpp"
+#include "subdiv/scheme.hpp"
+
+namespace subdiv {
+
+// What a job may hold at once, host and device together.
+struct StreamMemory {
+  std::uint64_t limit = 0;       // bytes
+  std::uint64_t held = 0;        // held throughout by the caller (the input, a collected result)
+  std::size_t scalar_bytes = 4;  // of the backend's levels
+  std::uint64_t max_chunk_points = 0;  // 0: no cap beyond memory
+};
+
+// A backend seen by the streamer: `refine` returns the last of `levels` levels of a batch;
+// `measure` plans the same without running and returns the bytes the backend would hold for
+// it, throwing CapacityError when that exceeds `may_hold` or a device limit.
+template <typename Batch>
+struct StreamBackend {
+  std::function<Batch(const Batch& batch, int levels)> refine;
+  std::function<std::uint64_t(const Batch& batch, int levels, std::uint64_t may_hold)> measure;
+};
+
+// A plan whose every chunk, and the split level, fits `memory`; CapacityError when none does.
+CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input, int levels,
+                               const StreamMemory& memory,
+                               const StreamBackend<CurveBatch>& backend);
+PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input, int levels,
+                               const StreamMemory& memory,
+                               const StreamBackend<PieceBatch>& backend);
+
+// The memory a plan holds at its peak, by the same accounting plan_*_job checks.
+struct StreamPeak {
+  std::uint64_t total = 0;   // host and device, the input and results included
+  std::uint64_t device = 0;  // the largest backend job (the split level or one chunk)
+};
+StreamPeak stream_peak(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
+                       const StreamMemory& memory, const StreamBackend<CurveBatch>& backend);
+StreamPeak stream_peak(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
+                       const StreamMemory& memory, const StreamBackend<PieceBatch>& backend);
+
+StreamReport run_curve_stream(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
+                              const StreamBackend<CurveBatch>& backend, ResultSink& sink);
+StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
+                              const StreamBackend<PieceBatch>& backend, ResultSink& sink);
+
+// The batch a chunk refines, cut from the split level (coordinates included, or only the sizes
+// and flags when `with_coords` is false, for planning).
+CurveBatch chunk_batch(const CurveChunk& chunk, const CurveBatch& split, bool with_coords = true);
+
+}  // namespace subdiv
