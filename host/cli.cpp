@@ -83,8 +83,12 @@ int run_cli(int argc, char** argv) {
   refine_app->add_flag("--all-levels", refine.all_levels,
                        "write every level, the input first (CSV, with a leading level column)");
   refine_app->add_flag("--dry-run", refine.dry_run,
-                       "print the plan (per level the points, device bytes and dispatches, the "
-                       "device memory, the output size) without running it or writing a file");
+                       "print the plan (per level the points, bytes, dispatches and chunks; the "
+                       "device memory, the peak memory, the output size) without running it or "
+                       "writing a file");
+  refine_app->add_flag("--quiet,-q", refine.quiet,
+                       "no progress line on stderr (shown only on a terminal, for jobs over "
+                       "about a second)");
   add_engine_options(refine_app, refine.engine, refine_backend, refine_precision, true);
 
   CheckCommand check;

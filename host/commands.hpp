@@ -37,6 +37,7 @@ struct RefineCommand {
   bool allow_non_affine = false;
   bool all_levels = false;
   bool dry_run = false;  // print the plan, run nothing, write nothing
+  bool quiet = false;    // no progress line on stderr
   EngineSettings engine;
 };
 // Refines and writes the output; with dry_run prints the plan to `out` instead.

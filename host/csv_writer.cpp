@@ -1,68 +1,69 @@
 #include "csv_writer.hpp"
 
 #include "number_format.hpp"
+#include "result_writer.hpp"
 
 namespace subdiv::host {
 
-namespace {
+CsvWriter::CsvWriter(std::FILE* out, Family family, int dim, int digits, bool level_column)
+    : out_(out), family_(family), dim_(dim), digits_(digits), level_column_(level_column) {}
 
-void put_header(std::FILE* out, bool all_levels, const char* index_columns, int dim) {
+void CsvWriter::header() {
   static const char* const axes[] = {"x", "y", "z", "w"};
-  if (all_levels) std::fputs("level,", out);
-  std::fputs(index_columns, out);
-  for (int d = 0; d < dim; ++d) {
-    std::fputc(',', out);
-    std::fputs(axes[d], out);
+  if (level_column_) std::fputs("level,", out_);
+  std::fputs(family_ == Family::Curves ? "curve,index" : "root,piece,vertex", out_);
+  for (int d = 0; d < dim_; ++d) {
+    std::fputc(',', out_);
+    std::fputs(axes[d], out_);
   }
-  std::fputc('\n', out);
+  std::fputc('\n', out_);
 }
 
-// Writes "a,b,c," style integer prefix then the coordinates and a newline.
-void put_point(std::FILE* out, const double* p, int dim, int digits) {
-  for (int d = 0; d < dim; ++d) {
-    std::fputc(',', out);
-    put_number(out, p[d], digits);
-  }
-  std::fputc('\n', out);
+void CsvWriter::begin_level(const ResultLayout& layout, int level) {
+  layout_ = layout;
+  level_ = level;
+  point_ = 0;
+  curve_ = 0;
 }
 
-}  // namespace
+void CsvWriter::write(std::span<const double> coords) {
+  const auto dim = static_cast<std::size_t>(dim_);
+  const auto r = static_cast<std::uint64_t>(layout_.tuple_size);
+  const std::uint64_t per_root = layout_.roots > 0 ? layout_.pieces / layout_.roots : 0;
+  for (std::size_t at = 0; at + dim <= coords.size(); at += dim, ++point_) {
+    if (level_column_) std::fprintf(out_, "%d,", level_);
+    if (family_ == Family::Curves) {
+      while (point_ >= layout_.offsets[curve_ + 1]) ++curve_;
+      std::fprintf(out_, "%zu,%llu", curve_,
+                   static_cast<unsigned long long>(point_ - layout_.offsets[curve_]));
+    } else {
+      const std::uint64_t piece = point_ / r;
+      std::fprintf(out_, "%llu,%llu,%llu", static_cast<unsigned long long>(piece / per_root),
+                   static_cast<unsigned long long>(piece % per_root),
+                   static_cast<unsigned long long>(point_ % r));
+    }
+    for (std::size_t d = 0; d < dim; ++d) {
+      std::fputc(',', out_);
+      put_number(out_, coords[at + d], digits_);
+    }
+    std::fputc('\n', out_);
+  }
+}
 
 void write_csv(std::FILE* out, const Job& job, const JobResult& result, int digits,
                bool all_levels) {
-  const int dim = job.dim();
+  CsvWriter writer(out, job.family, job.dim(), digits, all_levels);
+  writer.header();
   const std::size_t count = result.level_count();
-  const std::size_t first = all_levels ? 0 : count - 1;
-  // The level number of result batch b (all_levels returns levels 0..L; otherwise only L).
-  const auto level_of = [&](std::size_t b) {
-    return all_levels ? static_cast<int>(b) : job.levels;
-  };
-  if (job.family == Family::Curves) {
-    put_header(out, all_levels, "curve,index", dim);
-    for (std::size_t b = first; b < count; ++b) {
-      const CurveBatch& batch = result.curves[b];
-      for (std::size_t c = 0; c < batch.curve_count(); ++c) {
-        for (std::size_t i = batch.offsets[c]; i < batch.offsets[c + 1]; ++i) {
-          if (all_levels) std::fprintf(out, "%d,", level_of(b));
-          std::fprintf(out, "%zu,%zu", c, i - batch.offsets[c]);
-          put_point(out, &batch.coords[i * static_cast<std::size_t>(dim)], dim, digits);
-        }
-      }
-    }
-    return;
-  }
-  put_header(out, all_levels, "root,piece,vertex", dim);
-  const std::size_t roots = job.pieces.piece_count();
-  const std::size_t r = static_cast<std::size_t>(job.pieces.tuple_size);
-  for (std::size_t b = first; b < count; ++b) {
-    const PieceBatch& batch = result.pieces[b];
-    const std::size_t per_root = roots > 0 ? batch.piece_count() / roots : 0;
-    for (std::size_t t = 0; t < batch.piece_count(); ++t) {
-      for (std::size_t v = 0; v < r; ++v) {
-        if (all_levels) std::fprintf(out, "%d,", level_of(b));
-        std::fprintf(out, "%zu,%zu,%zu", t / per_root, t % per_root, v);
-        put_point(out, &batch.coords[(t * r + v) * static_cast<std::size_t>(dim)], dim, digits);
-      }
+  const std::uint64_t roots = job.pieces.piece_count();
+  for (std::size_t b = all_levels ? 0 : count - 1; b < count; ++b) {
+    const int level = all_levels ? static_cast<int>(b) : job.levels;
+    if (job.family == Family::Curves) {
+      writer.begin_level(layout_of(result.curves[b]), level);
+      writer.write(result.curves[b].coords);
+    } else {
+      writer.begin_level(layout_of(result.pieces[b], roots), level);
+      writer.write(result.pieces[b].coords);
     }
   }
 }

@@ -6,10 +6,35 @@
 #pragma once
 
 #include <cstdio>
+#include <span>
 
 #include "job.hpp"
+#include "subdiv/refine.hpp"
 
 namespace subdiv::host {
+
+// Rows of one or more levels, the points of each coming in order in any number of parts.
+class CsvWriter {
+ public:
+  CsvWriter(std::FILE* out, Family family, int dim, int digits, bool level_column);
+  // The header line; once, first.
+  void header();
+  // Starts a level of this layout (rows then count from its first point).
+  void begin_level(const ResultLayout& layout, int level);
+  // The rows of the next points of the level (dim coordinates each).
+  void write(std::span<const double> coords);
+
+ private:
+  std::FILE* out_;
+  Family family_;
+  int dim_;
+  int digits_;
+  bool level_column_;
+  int level_ = 0;
+  ResultLayout layout_;
+  std::uint64_t point_ = 0;  // the level's next point
+  std::size_t curve_ = 0;    // curves: the curve it belongs to
+};
 
 void write_csv(std::FILE* out, const Job& job, const JobResult& result, int digits,
                bool all_levels);

@@ -63,19 +63,39 @@ void check_size(const Job& job, Precision precision, Backend backend, bool all_l
                       static_cast<std::uint64_t>(needed));
 }
 
-JobResult run_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
-  JobResult result;
+namespace {
+
+// Runs `body`, putting the spec's name in front of the engine's input and capacity errors.
+template <typename Body>
+auto with_label(const Job& job, Body body) {
   try {
-    if (job.family == Family::Curves)
-      result.curves = refiner.refine(job.mask, job.curves, options).levels;
-    else
-      result.pieces = refiner.refine(job.ifs, job.pieces, options).levels;
+    return body();
   } catch (const CapacityError& e) {
     throw CapacityError(job.label + ": " + e.what(), e.needed_bytes());
   } catch (const InputError& e) {
     throw InputError(job.label + ": " + e.what());
   }
-  return result;
+}
+
+}  // namespace
+
+JobResult run_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
+  return with_label(job, [&] {
+    JobResult result;
+    if (job.family == Family::Curves)
+      result.curves = refiner.refine(job.mask, job.curves, options).levels;
+    else
+      result.pieces = refiner.refine(job.ifs, job.pieces, options).levels;
+    return result;
+  });
+}
+
+StreamReport stream_job(Refiner& refiner, const Job& job, const RefineOptions& options,
+                        ResultSink& sink) {
+  return with_label(job, [&] {
+    return job.family == Family::Curves ? refiner.stream(job.mask, job.curves, options, sink)
+                                        : refiner.stream(job.ifs, job.pieces, options, sink);
+  });
 }
 
 }  // namespace subdiv::host

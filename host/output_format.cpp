@@ -9,6 +9,7 @@
 #include "obj_writer.hpp"
 #include "ply_writer.hpp"
 #include "raw_writer.hpp"
+#include "result_writer.hpp"
 #include "subdiv/error.hpp"
 #include "svg_writer.hpp"
 
@@ -105,52 +106,20 @@ void write_result(const OutputFiles& files, Format format, const Job& job, const
   if (all_levels && format != Format::Csv)
     throw InputError(std::string("--all-levels: only CSV output holds every level, not ") +
                      format_name(format));
-  const bool curves = job.family == Family::Curves;
-  const Precision precision = numbers.precision;
-  switch (format) {
-    case Format::Csv:
-    case Format::Svg:
-    case Format::Obj:
-      write_result(files.stream(0), format, job, result, numbers.digits, all_levels);
-      return;
-    case Format::Npy:
-      if (curves)
-        write_curves_npy(files.stream(0), files.stream(1), last_curves(result), precision,
-                         files.label(0), files.label(1));
-      else
-        write_pieces_npy(files.stream(0), last_pieces(result), precision, files.label(0));
-      return;
-    case Format::Ply:
-      if (curves)
-        write_ply_curves(files.stream(0), last_curves(result), precision, files.label(0));
-      else
-        write_ply_pieces(files.stream(0), last_pieces(result), precision, files.label(0),
-                         job.bezier);
-      return;
-    case Format::Raw: {
-      const nlohmann::json extra = {
-          {"scheme", job.scheme_name()}, {"level", job.levels}, {"spec", job.label}};
-      const std::string data_name = std::filesystem::path(files.path(0)).filename().string();
-      const std::size_t sidecar = files.size() - 1;
-      if (curves) {
-        const CurveBatch& batch = last_curves(result);
-        write_raw_curves(files.stream(0), files.stream(1), batch, precision, files.label(0),
-                         files.label(1));
-        write_raw_sidecar(
-            files.stream(sidecar),
-            raw_curves_sidecar(batch, precision, data_name,
-                               std::filesystem::path(files.path(1)).filename().string(), extra),
-            files.label(sidecar));
-      } else {
-        const PieceBatch& batch = last_pieces(result);
-        write_raw_pieces(files.stream(0), batch, precision, files.label(0));
-        write_raw_sidecar(files.stream(sidecar),
-                          raw_pieces_sidecar(batch, precision, data_name, extra),
-                          files.label(sidecar));
-      }
-      return;
-    }
+  if (all_levels || !streams(format)) {
+    write_result(files.stream(0), format, job, result, numbers.digits, all_levels);
+    return;
   }
+  // The last level through the format's streaming writer, in one part.
+  const std::unique_ptr<ResultWriter> writer = make_result_writer(files, format, job, numbers);
+  if (job.family == Family::Curves) {
+    writer->begin(layout_of(last_curves(result)));
+    writer->write(last_curves(result).coords);
+  } else {
+    writer->begin(layout_of(last_pieces(result), job.pieces.piece_count()));
+    writer->write(last_pieces(result).coords);
+  }
+  writer->finish();
 }
 
 void write_result(std::FILE* out, Format format, const Job& job, const JobResult& result,

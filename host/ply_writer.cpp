@@ -110,56 +110,50 @@ void PlyWriter::finish() {
   sink_.flush();
 }
 
-std::uint64_t ply_curve_edge_count(const CurveBatch& batch) {
-  std::uint64_t edges = 0;
-  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
-    const std::size_t n = batch.curve_size(c);
-    if (n >= 2) edges += n - 1;
-    if (batch.closed[c] && n >= 3) ++edges;
-  }
-  return edges;
-}
-
-void write_ply_curves(std::FILE* out, const CurveBatch& batch, Precision precision,
-                      const std::string& label) {
+PlyLayout ply_curves_layout(std::uint64_t points, int dim, std::span<const std::size_t> offsets,
+                            std::span<const std::uint8_t> closed, Precision precision) {
   PlyLayout layout;
-  layout.vertices = batch.point_count();
-  layout.dim = batch.dim;
-  layout.edges = ply_curve_edge_count(batch);
+  layout.vertices = points;
+  layout.dim = dim;
   layout.precision = precision;
-  layout.comment = "subdiv curves: " + std::to_string(batch.curve_count()) + " curves, dim " +
-                   std::to_string(batch.dim);
-  PlyWriter writer(out, layout, label);
-  writer.write_vertices(batch.coords);
-  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
-    const std::size_t first = batch.offsets[c], end = batch.offsets[c + 1];
-    for (std::size_t i = first; i + 1 < end; ++i) writer.write_edge(i, i + 1);
-    if (batch.closed[c] && end - first >= 3) writer.write_edge(end - 1, first);
+  for (std::size_t c = 0; c < closed.size(); ++c) {
+    const std::size_t n = offsets[c + 1] - offsets[c];
+    if (n >= 2) layout.edges += n - 1;
+    if (closed[c] && n >= 3) ++layout.edges;
   }
-  writer.finish();
+  layout.comment =
+      "subdiv curves: " + std::to_string(closed.size()) + " curves, dim " + std::to_string(dim);
+  return layout;
 }
 
-std::uint64_t ply_piece_edge_count(const PieceBatch& batch, bool bezier) {
-  const auto r = static_cast<std::uint64_t>(batch.tuple_size);
-  if (r < 2 || (r == 3 && !bezier)) return 0;
-  return batch.piece_count() * (bezier || r == 2 ? r - 1 : r);
+void write_ply_curve_edges(PlyWriter& writer, std::span<const std::size_t> offsets,
+                           std::span<const std::uint8_t> closed) {
+  for (std::size_t c = 0; c < closed.size(); ++c) {
+    const std::size_t first = offsets[c], end = offsets[c + 1];
+    for (std::size_t i = first; i + 1 < end; ++i) writer.write_edge(i, i + 1);
+    if (closed[c] && end - first >= 3) writer.write_edge(end - 1, first);
+  }
 }
 
-void write_ply_pieces(std::FILE* out, const PieceBatch& batch, Precision precision,
-                      const std::string& label, bool bezier) {
-  const std::uint64_t pieces = batch.piece_count();
-  const auto r = static_cast<std::uint64_t>(batch.tuple_size);
+PlyLayout ply_pieces_layout(std::uint64_t pieces, int tuple_size, int dim, bool bezier,
+                            Precision precision) {
+  const auto r = static_cast<std::uint64_t>(tuple_size);
   PlyLayout layout;
   layout.vertices = pieces * r;
-  layout.dim = batch.dim;
+  layout.dim = dim;
   layout.precision = precision;
   const bool triangles = r == 3 && !bezier;
   if (triangles) layout.faces = pieces;
-  layout.edges = ply_piece_edge_count(batch, bezier);
+  if (r >= 2 && !triangles) layout.edges = pieces * (bezier || r == 2 ? r - 1 : r);
   layout.comment = "subdiv pieces: " + std::to_string(pieces) + " pieces of " + std::to_string(r) +
-                   " points, dim " + std::to_string(batch.dim);
-  PlyWriter writer(out, layout, label);
-  writer.write_vertices(std::span<const double>(batch.coords.data(), layout.vertices * layout.dim));
+                   " points, dim " + std::to_string(dim);
+  return layout;
+}
+
+void write_ply_piece_elements(PlyWriter& writer, std::uint64_t pieces, int tuple_size,
+                              bool bezier) {
+  const auto r = static_cast<std::uint64_t>(tuple_size);
+  const bool triangles = r == 3 && !bezier;
   for (std::uint64_t t = 0; t < pieces; ++t) {
     const std::uint64_t base = t * r;
     if (triangles) {
@@ -169,6 +163,38 @@ void write_ply_pieces(std::FILE* out, const PieceBatch& batch, Precision precisi
       if (!bezier && r >= 3) writer.write_edge(base + r - 1, base);
     }
   }
+}
+
+std::uint64_t ply_curve_edge_count(const CurveBatch& batch) {
+  return ply_curves_layout(batch.point_count(), batch.dim, batch.offsets, batch.closed,
+                           Precision::F32)
+      .edges;
+}
+
+void write_ply_curves(std::FILE* out, const CurveBatch& batch, Precision precision,
+                      const std::string& label) {
+  PlyWriter writer(
+      out,
+      ply_curves_layout(batch.point_count(), batch.dim, batch.offsets, batch.closed, precision),
+      label);
+  writer.write_vertices(batch.coords);
+  write_ply_curve_edges(writer, batch.offsets, batch.closed);
+  writer.finish();
+}
+
+std::uint64_t ply_piece_edge_count(const PieceBatch& batch, bool bezier) {
+  return ply_pieces_layout(batch.piece_count(), batch.tuple_size, batch.dim, bezier, Precision::F32)
+      .edges;
+}
+
+void write_ply_pieces(std::FILE* out, const PieceBatch& batch, Precision precision,
+                      const std::string& label, bool bezier) {
+  const std::uint64_t pieces = batch.piece_count();
+  const PlyLayout layout =
+      ply_pieces_layout(pieces, batch.tuple_size, batch.dim, bezier, precision);
+  PlyWriter writer(out, layout, label);
+  writer.write_vertices(std::span<const double>(batch.coords.data(), layout.vertices * layout.dim));
+  write_ply_piece_elements(writer, pieces, batch.tuple_size, bezier);
   writer.finish();
 }
 

@@ -57,6 +57,18 @@ class PlyWriter {
   std::uint64_t vertices_ = 0, edges_ = 0, faces_ = 0;
 };
 
+// What a PLY file of curves holds: every point a vertex, consecutive points of a curve joined
+// (offsets: C + 1 entries; closed: C flags). The edges come after the vertices, from
+// write_ply_curve_edges.
+PlyLayout ply_curves_layout(std::uint64_t points, int dim, std::span<const std::size_t> offsets,
+                            std::span<const std::uint8_t> closed, Precision precision);
+void write_ply_curve_edges(PlyWriter& writer, std::span<const std::size_t> offsets,
+                           std::span<const std::uint8_t> closed);
+// The same for pieces of r points: faces (triangles) or edges, from write_ply_piece_elements.
+PlyLayout ply_pieces_layout(std::uint64_t pieces, int tuple_size, int dim, bool bezier,
+                            Precision precision);
+void write_ply_piece_elements(PlyWriter& writer, std::uint64_t pieces, int tuple_size, bool bezier);
+
 // The edges write_ply_curves writes for a batch.
 std::uint64_t ply_curve_edge_count(const CurveBatch& batch);
 

@@ -68,20 +68,19 @@ std::string raw_offsets_path(const std::string& path) {
 
 std::string raw_sidecar_path(const std::string& path) { return path + ".json"; }
 
-nlohmann::json raw_curves_sidecar(const CurveBatch& batch, Precision precision,
-                                  const std::string& data_name, const std::string& offsets_name,
-                                  const nlohmann::json& extra) {
-  const std::uint64_t points = batch.point_count();
+nlohmann::json raw_curves_sidecar(std::uint64_t points, int dim, std::uint64_t curves,
+                                  Precision precision, const std::string& data_name,
+                                  const std::string& offsets_name, const nlohmann::json& extra) {
   nlohmann::json j =
-      common(precision, data_name, "curves", batch.dim, nlohmann::json::array({points, batch.dim}),
-             points * static_cast<std::uint64_t>(batch.dim));
-  j["curves"] = batch.curve_count();
+      common(precision, data_name, "curves", dim, nlohmann::json::array({points, dim}),
+             points * static_cast<std::uint64_t>(dim));
+  j["curves"] = curves;
   j["offsets"] = {{"file", offsets_name},
                   {"dtype", "int64"},
                   {"numpy_descr", "<i8"},
                   {"byte_order", "little"},
-                  {"shape", nlohmann::json::array({batch.curve_count() + 1})},
-                  {"bytes", (batch.curve_count() + 1) * 8}};
+                  {"shape", nlohmann::json::array({curves + 1})},
+                  {"bytes", (curves + 1) * 8}};
   j["layout"] =
       "point i has coordinates data[i*dim .. i*dim+dim-1]; curve c is points offsets[c] .. "
       "offsets[c+1]-1, curves in input order";
@@ -89,13 +88,13 @@ nlohmann::json raw_curves_sidecar(const CurveBatch& batch, Precision precision,
   return j;
 }
 
-nlohmann::json raw_pieces_sidecar(const PieceBatch& batch, Precision precision,
-                                  const std::string& data_name, const nlohmann::json& extra) {
-  const std::uint64_t pieces = batch.piece_count();
-  const auto r = static_cast<std::uint64_t>(batch.tuple_size);
-  nlohmann::json j = common(precision, data_name, "pieces", batch.dim,
-                            nlohmann::json::array({pieces, r, batch.dim}),
-                            pieces * r * static_cast<std::uint64_t>(batch.dim));
+nlohmann::json raw_pieces_sidecar(std::uint64_t pieces, int tuple_size, int dim,
+                                  Precision precision, const std::string& data_name,
+                                  const nlohmann::json& extra) {
+  const auto r = static_cast<std::uint64_t>(tuple_size);
+  nlohmann::json j =
+      common(precision, data_name, "pieces", dim, nlohmann::json::array({pieces, r, dim}),
+             pieces * r * static_cast<std::uint64_t>(dim));
   j["pieces"] = pieces;
   j["tuple_size"] = r;
   j["layout"] =
@@ -103,6 +102,19 @@ nlohmann::json raw_pieces_sidecar(const PieceBatch& batch, Precision precision,
       "the order of docs/conventions.md";
   merge(j, extra);
   return j;
+}
+
+nlohmann::json raw_curves_sidecar(const CurveBatch& batch, Precision precision,
+                                  const std::string& data_name, const std::string& offsets_name,
+                                  const nlohmann::json& extra) {
+  return raw_curves_sidecar(batch.point_count(), batch.dim, batch.curve_count(), precision,
+                            data_name, offsets_name, extra);
+}
+
+nlohmann::json raw_pieces_sidecar(const PieceBatch& batch, Precision precision,
+                                  const std::string& data_name, const nlohmann::json& extra) {
+  return raw_pieces_sidecar(batch.piece_count(), batch.tuple_size, batch.dim, precision, data_name,
+                            extra);
 }
 
 void write_raw_sidecar(std::FILE* out, const nlohmann::json& sidecar, const std::string& label) {

@@ -28,6 +28,13 @@ std::string raw_offsets_path(const std::string& path);
 std::string raw_sidecar_path(const std::string& path);
 
 // The sidecars' contents. `data_name` / `offsets_name` are the file names written into them.
+nlohmann::json raw_curves_sidecar(std::uint64_t points, int dim, std::uint64_t curves,
+                                  Precision precision, const std::string& data_name,
+                                  const std::string& offsets_name,
+                                  const nlohmann::json& extra = nlohmann::json::object());
+nlohmann::json raw_pieces_sidecar(std::uint64_t pieces, int tuple_size, int dim,
+                                  Precision precision, const std::string& data_name,
+                                  const nlohmann::json& extra = nlohmann::json::object());
 nlohmann::json raw_curves_sidecar(const CurveBatch& batch, Precision precision,
                                   const std::string& data_name, const std::string& offsets_name,
                                   const nlohmann::json& extra = nlohmann::json::object());

@@ -6,6 +6,8 @@
 #include "number_format.hpp"
 #include "output_file.hpp"
 #include "output_format.hpp"
+#include "progress.hpp"
+#include "result_writer.hpp"
 #include "sizes.hpp"
 #include "spec.hpp"
 #include "subdiv/error.hpp"
@@ -62,20 +64,31 @@ void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOp
                curves ? job.curves.curve_count() : job.pieces.piece_count(),
                curves ? "curve(s)" : "root piece(s)", job.dim(), precision_name(engine.precision),
                summary.device.c_str());
-  std::fprintf(out, "%5s  %14s  %14s  %14s  %10s\n", "level", curves ? "points" : "pieces",
-               curves ? "" : "vertices", "bytes", "dispatches");
+  std::fprintf(out, "%5s  %14s  %14s  %14s  %10s  %8s\n", "level", curves ? "points" : "pieces",
+               curves ? "" : "vertices", "bytes", "dispatches", "chunks");
   for (std::size_t l = 0; l < summary.levels.size(); ++l) {
     const JobSummary::Level& level = summary.levels[l];
     const std::string first = std::to_string(curves ? level.points : level.pieces);
     const std::string second = curves ? "" : std::to_string(level.points);
-    std::fprintf(out, "%5zu  %14s  %14s  %14s  %10llu\n", l, first.c_str(), second.c_str(),
+    std::fprintf(out, "%5zu  %14s  %14s  %14s  %10llu  %8llu\n", l, first.c_str(), second.c_str(),
                  format_bytes(static_cast<double>(level.bytes)).c_str(),
-                 static_cast<unsigned long long>(level.dispatches));
+                 static_cast<unsigned long long>(level.dispatches),
+                 static_cast<unsigned long long>(level.chunks));
   }
   const JobSummary::Level& last = summary.levels.back();
   const int scalar = engine.backend == Backend::Cpu || engine.precision == Precision::F64 ? 8 : 4;
+  if (summary.chunks > 1 || summary.split_level > 0)
+    std::fprintf(out,
+                 "streamed: levels 0 to %d whole, then %llu chunks of at most %llu output "
+                 "points (the bytes of the chunked levels are the whole level's)\n",
+                 summary.split_level, static_cast<unsigned long long>(summary.chunks),
+                 static_cast<unsigned long long>(summary.chunk_points));
   std::fprintf(out, "%s: %s\n", refiner.device() ? "device memory" : "memory",
                format_bytes(static_cast<double>(summary.device_bytes)).c_str());
+  if (summary.stream_peak_bytes > 0)
+    std::fprintf(out, "peak memory: %s, results and input included (limit %s)\n",
+                 format_bytes(static_cast<double>(summary.stream_peak_bytes)).c_str(),
+                 format_bytes(static_cast<double>(*options.memory_limit)).c_str());
   std::fprintf(out, "output: %llu points as %s (%s of coordinates in binary form)\n",
                static_cast<unsigned long long>(last.points), format_name(format),
                format_bytes(static_cast<double>(last.points) * job.dim() * scalar).c_str());
@@ -94,7 +107,12 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
                      format_name(format));
   const EngineSettings& engine = command.engine;
   const MemoryLimit limit = resolve_memory_limit(engine.memory_limit);
-  check_size(job, engine.precision, engine.backend, command.all_levels, limit.bytes, limit.source);
+  // SVG, OBJ and --all-levels hold the whole result; the other formats stream it within the
+  // memory limit, and the engine says up front when a job cannot fit even in chunks.
+  const bool streamed = !command.all_levels && streams(format);
+  if (!streamed)
+    check_size(job, engine.precision, engine.backend, command.all_levels, limit.bytes,
+               limit.source);
 
   RefineOptions options;
   options.levels = job.levels;
@@ -104,7 +122,11 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   options.memory_limit = limit.bytes;
   if (command.dry_run) {
     Refiner refiner = make_refiner(engine);
-    print_plan(out, refiner, job, options, format, engine);
+    // A job written whole is planned whole (all_levels plans it so; the device holds every
+    // level either way).
+    RefineOptions planned = options;
+    planned.all_levels = planned.all_levels || !streamed;
+    print_plan(out, refiner, job, planned, format, engine);
     check_validation(refiner);
     return 0;
   }
@@ -112,12 +134,20 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   // one until the whole output is written.
   OutputFiles output(command.output, format, job.family);
   Refiner refiner = make_refiner(engine);
-  const JobResult result = run_job(refiner, job, options);
   NumberSettings numbers;
   numbers.digits = round_trip_digits(engine.precision, engine.backend);
   // The binary formats hold the numbers as the job computed them: the CPU reference in double.
   numbers.precision = engine.backend == Backend::Cpu ? Precision::F64 : engine.precision;
-  write_result(output, format, job, result, numbers, command.all_levels);
+  if (streamed) {
+    const std::unique_ptr<ResultWriter> writer = make_result_writer(output, format, job, numbers);
+    Progress progress(stderr, Progress::wanted(command.quiet));
+    ProgressSink sink(*writer, progress);
+    stream_job(refiner, job, options, sink);
+    writer->finish();
+    progress.finish();
+  } else {
+    write_result(output, format, job, run_job(refiner, job, options), numbers, command.all_levels);
+  }
   check_validation(refiner);
   output.commit();
   return 0;

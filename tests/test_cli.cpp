@@ -396,8 +396,10 @@ INSTANTIATE_TEST_SUITE_P(
                "spec.json: scheme.mask: not affine: the even-indexed coefficients sum to 2 and "
                "the odd-indexed ones to 1 (after the denominator); each must sum to 1; pass "
                "--allow-non-affine to refine it anyway"},
+        // Formats written whole (SVG, OBJ, --all-levels) are checked against the limit up
+        // front; the others stream (see Streaming below).
         BadRun{curve_spec(kCubic, "[[0],[1],[2]]", true, 30),
-               {"--memory-limit", "1G"},
+               {"--memory-limit", "1G", "--format", "svg"},
                "spec.json: levels: the job needs about 60.0 GiB (level 30 has 3221225472 points "
                "of 1 coordinates), over the memory limit of 1.00 GiB (--memory-limit 1G); lower "
                "the levels or raise --memory-limit",
@@ -453,15 +455,20 @@ INSTANTIATE_TEST_SUITE_P(
                "spec.json: scheme.maps[0][1]: not affine: the row sums to 2 (after the "
                "denominator) but must sum to 1; pass --allow-non-affine to refine it anyway"},
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 20),
-               {"--memory-limit", "1G"},
+               {"--memory-limit", "1G", "--format", "obj"},
                "spec.json: levels: the job needs about 363.7 GiB (level 20 has 10460353203 points "
                "of 2 coordinates), over the memory limit of 1.00 GiB (--memory-limit 1G); lower "
                "the levels or raise --memory-limit"},
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 8),
-               {"--memory-limit", "64K"},
-               "spec.json: levels: the job needs about 717.6 KiB (level 8 has 19683 points of 2 "
+               {"--memory-limit", "64K", "--all-levels"},
+               "spec.json: levels: the job needs about 871.4 KiB (level 8 has 19683 points of 2 "
                "coordinates), over the memory limit of 64.0 KiB (--memory-limit 64K); lower the "
-               "levels or raise --memory-limit"}));
+               "levels or raise --memory-limit"},
+        // A streamed job that cannot fit even in the smallest chunks fails up front.
+        BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 8),
+               {"--memory-limit", "4K"},
+               "spec.json: the job does not fit in 4.0 KiB even in the smallest chunks: the split "
+               "level needs 307.6 KiB with the input"}));
 
 TEST(BadInput, NonAffineAcceptedWhenAllowed) {
   const fs::path dir = temp_dir();
@@ -849,10 +856,22 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
     EXPECT_EQ(lines[2].substr(0, 22), "    0               5 ") << lines[2];
     EXPECT_EQ(lines[3].substr(0, 22), "    1               7 ") << lines[3];
     EXPECT_EQ(lines[4].substr(0, 22), "    2              11 ") << lines[4];
-    EXPECT_EQ(lines[3].substr(lines[3].size() - 1), backend == "cpu" ? "0" : "1") << lines[3];
+    // The last two columns: dispatches (none on the CPU) and chunks (one: not streamed).
+    EXPECT_EQ(lines[3].substr(lines[3].size() - 11),
+              backend == "cpu" ? "0         1" : "1         1")
+        << lines[3];
+    EXPECT_EQ(r.out.find("streamed:"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("output: 11 points as csv"), std::string::npos) << r.out;
     EXPECT_EQ(names_in(dir), std::vector<std::string>{"spec.json"});
   }
+  // Within a small memory limit the plan is streamed: whole up to a split level, then chunks.
+  write_file(dir / "deep.json", curve_spec(kCubic, "[[0],[10],[20],[30],[40]]", true, 14));
+  const CliResult streamed =
+      run_cli({"refine", "deep.json", "-o", "out.npy", "--dry-run", "--memory-limit", "1M"}, dir);
+  ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
+  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "streamed: "));
+  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "(limit 1.00 MiB)"));
+  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "output: 81920 points as npy"));
   // A job beyond the limit fails up front, as without --dry-run.
   const CliResult big =
       run_cli({"refine", "spec.json", "-o", "out.csv", "--dry-run", "--levels", "40"}, dir);

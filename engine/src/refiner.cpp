@@ -1,4 +1,6 @@
 // The Refiner: checks a job, plans it, and runs it on the CPU reference or the Vulkan backend.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <optional>
@@ -108,6 +110,23 @@ std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& cu
   return total;
 }
 
+// The chunks of a stream reuse their device memory (see VulkanBackend::reuse_memory) for the
+// scope of one stream.
+class MemoryReuse {
+ public:
+  explicit MemoryReuse(vk::VulkanBackend* backend) : backend_(backend) {
+    if (backend_) backend_->reuse_memory(true);
+  }
+  ~MemoryReuse() {
+    if (backend_) backend_->reuse_memory(false);
+  }
+  MemoryReuse(const MemoryReuse&) = delete;
+  MemoryReuse& operator=(const MemoryReuse&) = delete;
+
+ private:
+  vk::VulkanBackend* backend_;
+};
+
 }  // namespace
 
 class PreparedJob::Impl {
@@ -160,10 +179,11 @@ class Refiner::Impl {
     try {
       job.emplace(prepare(scheme, curves, options));
     } catch (const CapacityError&) {
-      if (options.all_levels) throw;
-      // Too large for the device at once: refined in chunks into one batch.
+      // Too large for the device at once: refined in chunks into one batch, if that fits.
+      const std::uint64_t bytes = result_bytes(scheme, curves, options);
+      if (options.all_levels || bytes > host_memory(options)) throw;
       CurveCollector collector;
-      stream(scheme, curves, options, collector, result_bytes(scheme, curves, options));
+      stream(scheme, curves, options, collector, bytes);
       collector.batch.closed = curves.closed;
       CurveResult result;
       result.levels.push_back(std::move(collector.batch));
@@ -182,6 +202,7 @@ class Refiner::Impl {
     const auto backend = curve_backend(scheme, curves, options);
     const StreamMemory memory = stream_memory(options, held);
     const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+    const MemoryReuse reuse(vulkan());
     return run_curve_stream(plan, curves, options.levels, backend, sink);
   }
 
@@ -222,9 +243,10 @@ class Refiner::Impl {
     try {
       job.emplace(prepare(scheme, pieces, options));
     } catch (const CapacityError&) {
-      if (options.all_levels) throw;
+      const std::uint64_t bytes = result_bytes(scheme, pieces, options);
+      if (options.all_levels || bytes > host_memory(options)) throw;
       PieceCollector collector;
-      stream(scheme, pieces, options, collector, result_bytes(scheme, pieces, options));
+      stream(scheme, pieces, options, collector, bytes);
       PieceResult result;
       result.levels.push_back(std::move(collector.batch));
       return result;
@@ -241,6 +263,7 @@ class Refiner::Impl {
     const auto backend = piece_backend(scheme, options);
     const StreamMemory memory = stream_memory(options, held);
     const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+    const MemoryReuse reuse(vulkan());
     return run_piece_stream(plan, pieces, options.levels, backend, sink);
   }
 
@@ -379,6 +402,13 @@ class Refiner::Impl {
     return memory;
   }
 
+  // What a result returned whole may take: the memory limit, else the machine's memory.
+  static std::uint64_t host_memory(const RefineOptions& options) {
+    if (options.memory_limit) return *options.memory_limit;
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? static_cast<std::uint64_t>(pages) * page : ~std::uint64_t{0};
+  }
+
   // The bytes of a whole last level in doubles, as refine() returns it.
   static std::uint64_t result_bytes(const MaskScheme& scheme, const CurveBatch& curves,
                                     const RefineOptions& options) {
@@ -413,20 +443,21 @@ class Refiner::Impl {
           .device_bytes;
     };
     if (!vulkan_) {
-      backend.refine = [&scheme](const CurveBatch& batch, int levels) {
-        return std::move(reference::refine_curves(scheme, batch, levels).back());
+      backend.refine = [&scheme](const CurveBatch& batch, int levels, CurveBatch& out) {
+        out = std::move(reference::refine_curves(scheme, batch, levels).back());
       };
       return backend;
     }
     const bool unroll = unroll_mask_kernel(mask_window(scheme.support(), curves.dim),
                                            outputs_over_levels(scheme, curves, options.levels));
-    backend.refine = [this, &scheme, options, unroll](const CurveBatch& batch, int levels) {
+    backend.refine = [this, &scheme, options, unroll](const CurveBatch& batch, int levels,
+                                                      CurveBatch& out) {
       auto plan = std::make_shared<MaskPlan>(
           plan_mask(scheme, batch, levels, options.precision, device_limits(*vulkan_, options)));
       plan->unrolled = unroll;
       std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
       job->run();
-      return std::move(job->curves().levels.back());
+      job->last_curves(out);
     };
     return backend;
   }
@@ -440,17 +471,18 @@ class Refiner::Impl {
           .device_bytes;
     };
     if (!vulkan_) {
-      backend.refine = [&scheme](const PieceBatch& batch, int levels) {
-        return std::move(reference::refine_pieces(scheme, batch, levels).back());
+      backend.refine = [&scheme](const PieceBatch& batch, int levels, PieceBatch& out) {
+        out = std::move(reference::refine_pieces(scheme, batch, levels).back());
       };
       return backend;
     }
-    backend.refine = [this, &scheme, options](const PieceBatch& batch, int levels) {
+    backend.refine = [this, &scheme, options](const PieceBatch& batch, int levels,
+                                              PieceBatch& out) {
       const IfsPlan plan =
           plan_ifs(scheme, batch, levels, options.precision, device_limits(*vulkan_, options));
       std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
       job->run();
-      return std::move(job->pieces().levels.back());
+      job->last_pieces(out);
     };
     return backend;
   }

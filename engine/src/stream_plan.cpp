@@ -79,9 +79,13 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
     throw CapacityError("a chunk must hold at least 64 points, got " + std::to_string(chunk_points),
                         64);
   CurveStreamPlan plan;
-  // One point's outputs stay within 1/32 of a chunk, so that a window's halo wastes little.
-  std::uint64_t grown = 1;
-  const int below = levels_below_split(levels, 2, chunk_points / 32, grown);
+  // Only curves too long for one chunk are cut into windows; then one point's outputs stay
+  // within 1/32 of a chunk, so that a window's halo wastes little.
+  bool windows = false;
+  for (std::size_t c = 0; c < sizes.size(); ++c)
+    windows |= refined_size(sizes[c], closed[c] != 0, support, levels) > chunk_points;
+  std::uint64_t grown = 1;  // 2^below (only windows use it)
+  const int below = windows ? levels_below_split(levels, 2, chunk_points / 32, grown) : levels;
   plan.split_level = levels - below;
   const auto expansion = static_cast<std::int64_t>(grown);
 

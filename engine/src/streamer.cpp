@@ -4,7 +4,6 @@
 #include <chrono>
 #include <future>
 #include <memory>
-#include <optional>
 #include <string>
 
 #include "plan.hpp"
@@ -240,25 +239,28 @@ StreamReport run_curve_stream(const CurveStreamPlan& plan, const CurveBatch& inp
   layout.points = plan.offsets.back();
   sink.begin(layout);
 
-  std::optional<CurveBatch> refined_split;
-  if (plan.split_level > 0) refined_split = backend.refine(input, plan.split_level);
-  const CurveBatch& split = refined_split ? *refined_split : input;
+  CurveBatch refined_split;
+  if (plan.split_level > 0) backend.refine(input, plan.split_level, refined_split);
+  const CurveBatch& split = plan.split_level > 0 ? refined_split : input;
   const int below = levels - plan.split_level;
   const auto dim = static_cast<std::size_t>(input.dim);
 
   StreamReport report;
   report.split_level = plan.split_level;
+  CurveBatch results[2];  // one is written while the next chunk is refined into the other
   Writer writer;
   for (const CurveChunk& chunk : plan.chunks) {
-    auto result = std::make_shared<CurveBatch>(backend.refine(chunk_batch(chunk, split), below));
+    CurveBatch* result = &results[report.chunks % 2];
+    backend.refine(chunk_batch(chunk, split), below, *result);
     report.peak_chunk_points = std::max(report.peak_chunk_points, chunk.produced);
     ++report.chunks;
-    writer.submit([&sink, &chunk, dim, result] {
+    writer.submit([&sink, &chunk, dim, result, done = report.chunks, total = plan.chunks.size()] {
       for (std::size_t i = 0; i < chunk.parts.size(); ++i) {
         const CurvePart& part = chunk.parts[i];
         const std::span<const double> curve = result->curve(i);
         sink.write(curve.subspan(part.skip * dim, part.keep * dim));
       }
+      sink.chunk_done(done, total);
     });
   }
   writer.finish();
@@ -278,15 +280,16 @@ StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& inp
   layout.points = plan.pieces * r;
   sink.begin(layout);
 
-  std::optional<PieceBatch> refined_split;
-  if (plan.split_level > 0) refined_split = backend.refine(input, plan.split_level);
-  const PieceBatch& split = refined_split ? *refined_split : input;
+  PieceBatch refined_split;
+  if (plan.split_level > 0) backend.refine(input, plan.split_level, refined_split);
+  const PieceBatch& split = plan.split_level > 0 ? refined_split : input;
   const int below = levels - plan.split_level;
   const std::size_t piece_scalars = static_cast<std::size_t>(r) * input.dim;
   const std::uint64_t subtree = plan.split_pieces > 0 ? plan.pieces / plan.split_pieces : 1;
 
   StreamReport report;
   report.split_level = plan.split_level;
+  PieceBatch results[2];  // as for curves
   Writer writer;
   for (const PieceChunk& chunk : plan.chunks) {
     PieceBatch batch;
@@ -296,10 +299,14 @@ StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& inp
         split.coords.begin() + static_cast<std::ptrdiff_t>(chunk.first * piece_scalars),
         split.coords.begin() +
             static_cast<std::ptrdiff_t>((chunk.first + chunk.count) * piece_scalars));
-    auto result = std::make_shared<PieceBatch>(backend.refine(batch, below));
+    PieceBatch* result = &results[report.chunks % 2];
+    backend.refine(batch, below, *result);
     report.peak_chunk_points = std::max(report.peak_chunk_points, chunk.count * subtree * r);
     ++report.chunks;
-    writer.submit([&sink, result] { sink.write(result->coords); });
+    writer.submit([&sink, result, done = report.chunks, total = plan.chunks.size()] {
+      sink.write(result->coords);
+      sink.chunk_done(done, total);
+    });
   }
   writer.finish();
   report.wall_ms = elapsed_ms(start);

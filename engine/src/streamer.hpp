@@ -23,12 +23,14 @@ struct StreamMemory {
   std::uint64_t max_chunk_points = 0;  // 0: no cap beyond memory
 };
 
-// A backend seen by the streamer: `refine` returns the last of `levels` levels of a batch;
-// `measure` plans the same without running and returns the bytes the backend would hold for
-// it, throwing CapacityError when that exceeds `may_hold` or a device limit.
+// A backend seen by the streamer: `refine` puts the last of `levels` levels of a batch into
+// `out` (reusing its storage where it can: a stream alternates two result batches, so that
+// chunk after chunk neither allocates nor fragments memory); `measure` plans the same without
+// running and returns the bytes the backend would hold for it, throwing CapacityError when that
+// exceeds `may_hold` or a device limit.
 template <typename Batch>
 struct StreamBackend {
-  std::function<Batch(const Batch& batch, int levels)> refine;
+  std::function<void(const Batch& batch, int levels, Batch& out)> refine;
   std::function<std::uint64_t(const Batch& batch, int levels, std::uint64_t may_hold)> measure;
 };
 

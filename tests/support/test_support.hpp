@@ -81,6 +81,7 @@ struct CliResult {
   int exit_code = -1;
   std::string out;
   std::string err;
+  long peak_rss_kib = 0;  // the process's peak resident memory (getrusage's ru_maxrss)
 };
 CliResult run_cli(const std::vector<std::string>& args, const std::filesystem::path& cwd = {},
                   const std::vector<std::string>& env = {});

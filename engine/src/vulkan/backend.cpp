@@ -40,17 +40,6 @@ void store(void* target, const std::vector<double>& values, std::size_t scalar_b
   for (std::size_t i = 0; i < values.size(); ++i) out[i] = static_cast<float>(values[i]);
 }
 
-std::vector<double> load(const void* source, std::size_t count, std::size_t scalar_bytes) {
-  std::vector<double> values(count);
-  if (scalar_bytes == 8) {
-    std::memcpy(values.data(), source, count * 8);
-  } else {
-    const auto* in = static_cast<const float*>(source);
-    for (std::size_t i = 0; i < count; ++i) values[i] = in[i];
-  }
-  return values;
-}
-
 void store_u32(void* target, const std::vector<std::uint32_t>& values) {
   std::memcpy(target, values.data(), values.size() * 4);
 }
@@ -190,7 +179,12 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const int last = static_cast<int>(plan.levels.size()) - 1;
 
-  std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim));
+  // The pipelines first: compiling takes memory (much of it on lavapipe) that is better
+  // returned before the job's buffers exist than held beside them.
+  for (int l = 1; l <= last; ++l)
+    for (const MaskChunk& c : plan.levels[l].chunks) pipeline(c.last_curve != c.first_curve);
+
+  std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim, reuse_ ? &pool_ : nullptr));
   StagedBuffers& buffers = job->buffers_;
   std::vector<std::size_t> points, tables, block_curves;
   std::vector<MaskTable> table_data(plan.levels.size());
@@ -299,7 +293,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   const auto m = static_cast<std::uint64_t>(plan.map_count);
   const int last = static_cast<int>(plan.levels.size()) - 1;
 
-  std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim));
+  std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim, reuse_ ? &pool_ : nullptr));
   StagedBuffers& buffers = job->buffers_;
   std::vector<std::size_t> points;
   for (int l = 0; l <= last; ++l) {
@@ -380,35 +374,45 @@ void load_curves(const T* device, const MaskLevelPlan& level, std::size_t dim, d
   }
 }
 
+void DeviceJob::load_curves_into(const Output& o, CurveBatch& batch) const {
+  const auto dim = static_cast<std::size_t>(dim_);
+  batch.dim = dim_;
+  batch.closed = closed_;
+  batch.offsets.assign(o.curves->offsets.begin(), o.curves->offsets.end());
+  batch.coords.resize(o.curves->points * dim);  // within its capacity when reused
+  const void* device = buffers_.host_pointer(o.buffer);
+  if (scalar_bytes_ == 8)
+    load_curves(static_cast<const double*>(device), *o.curves, dim, batch.coords.data());
+  else
+    load_curves(static_cast<const float*>(device), *o.curves, dim, batch.coords.data());
+}
+
+void DeviceJob::load_pieces_into(const Output& o, PieceBatch& batch) const {
+  batch.dim = dim_;
+  batch.tuple_size = tuple_size_;
+  batch.coords.resize(o.scalars);
+  const void* device = buffers_.host_pointer(o.buffer);
+  if (scalar_bytes_ == 8) {
+    std::memcpy(batch.coords.data(), device, o.scalars * 8);
+  } else {
+    const auto* in = static_cast<const float*>(device);
+    for (std::size_t i = 0; i < o.scalars; ++i) batch.coords[i] = in[i];
+  }
+}
+
 CurveResult DeviceJob::curves() const {
   CurveResult result;
-  const auto dim = static_cast<std::size_t>(dim_);
-  for (const Output& o : outputs_) {
-    CurveBatch batch;
-    batch.dim = dim_;
-    batch.closed = closed_;
-    batch.offsets.assign(o.curves->offsets.begin(), o.curves->offsets.end());
-    batch.coords.resize(o.curves->points * dim);
-    const void* device = buffers_.host_pointer(o.buffer);
-    if (scalar_bytes_ == 8)
-      load_curves(static_cast<const double*>(device), *o.curves, dim, batch.coords.data());
-    else
-      load_curves(static_cast<const float*>(device), *o.curves, dim, batch.coords.data());
-    result.levels.push_back(std::move(batch));
-  }
+  for (const Output& o : outputs_) load_curves_into(o, result.levels.emplace_back());
   return result;
 }
 
 PieceResult DeviceJob::pieces() const {
   PieceResult result;
-  for (const Output& o : outputs_) {
-    PieceBatch batch;
-    batch.dim = dim_;
-    batch.tuple_size = tuple_size_;
-    batch.coords = load(buffers_.host_pointer(o.buffer), o.scalars, scalar_bytes_);
-    result.levels.push_back(std::move(batch));
-  }
+  for (const Output& o : outputs_) load_pieces_into(o, result.levels.emplace_back());
   return result;
 }
+
+void DeviceJob::last_curves(CurveBatch& out) const { load_curves_into(outputs_.back(), out); }
+void DeviceJob::last_pieces(PieceBatch& out) const { load_pieces_into(outputs_.back(), out); }
 
 }  // namespace subdiv::vk

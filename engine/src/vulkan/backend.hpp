@@ -22,17 +22,23 @@ class DeviceJob {
   // The returned levels, read back from the device (valid after run()).
   CurveResult curves() const;
   PieceResult pieces() const;
+  // The last level into `out`, reusing its storage (a stream's chunks alternate two batches).
+  void last_curves(CurveBatch& out) const;
+  void last_pieces(PieceBatch& out) const;
 
  private:
   friend class VulkanBackend;
-  DeviceJob(const Context& context, const PlanLimits& limits)
-      : buffers_(context, limits.max_allocation) {}
+  DeviceJob(const Context& context, const PlanLimits& limits, MemoryPool* pool)
+      : buffers_(context, limits.max_allocation, pool) {}
 
   struct Output {
     std::size_t buffer = 0;
     const MaskLevelPlan* curves = nullptr;  // the level's layouts (mask jobs)
     std::uint64_t scalars = 0;              // IFS jobs
   };
+  void load_curves_into(const Output& o, CurveBatch& batch) const;
+  void load_pieces_into(const Output& o, PieceBatch& batch) const;
+
   StagedBuffers buffers_;
   std::unique_ptr<RecordedJob> recorded_;
   std::vector<Output> outputs_;
@@ -57,6 +63,13 @@ class VulkanBackend {
   const Context& context() const { return context_; }
   const DeviceInfo& device() const { return context_.info(); }
   ValidationReport validation_report() const { return context_.validation_report(); }
+  // While on, jobs take their memory from a pool and give it back when they end, so that the
+  // chunks of a stream reuse it; turning it off frees what the pool keeps.
+  void reuse_memory(bool on) {
+    reuse_ = on;
+    if (!on) pool_.clear();
+  }
+
   // A kernel by embedded name, created on first use through the pipeline cache.
   const Kernel& kernel(const std::string& name, std::uint32_t bindings, std::uint32_t push_bytes,
                        const Specialization& constants = {});
@@ -65,6 +78,8 @@ class VulkanBackend {
   Context context_;
   std::unique_ptr<PipelineCacheFile> cache_;
   std::map<std::string, Kernel> kernels_;
+  MemoryPool pool_;  // after the kernels: destroyed before them, with the device still there
+  bool reuse_ = false;
 };
 
 }  // namespace subdiv::vk

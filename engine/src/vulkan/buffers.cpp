@@ -8,6 +8,41 @@
 
 namespace subdiv::vk {
 
+std::optional<MemoryBlock> MemoryPool::take(std::uint32_t type, VkDeviceSize size) {
+  std::lock_guard lock(mutex_);
+  auto best = blocks_.end();
+  for (auto it = blocks_.begin(); it != blocks_.end(); ++it)
+    if (it->type == type && it->size >= size && it->size <= 2 * size &&
+        (best == blocks_.end() || it->size < best->size))
+      best = it;
+  if (best == blocks_.end()) {
+    // Blocks too small for this job are of no use to the next ones of a stream either (its
+    // chunks grow or stay alike): freed, so that the new block does not add to them.
+    std::erase_if(blocks_, [&](const MemoryBlock& b) { return b.type == type && b.size < size; });
+    return std::nullopt;
+  }
+  MemoryBlock block = std::move(*best);
+  blocks_.erase(best);
+  return block;
+}
+
+void MemoryPool::give(MemoryBlock block) {
+  std::lock_guard lock(mutex_);
+  blocks_.push_back(std::move(block));
+  while (blocks_.size() > kKeep) blocks_.pop_front();
+}
+
+void MemoryPool::clear() {
+  std::lock_guard lock(mutex_);
+  blocks_.clear();
+}
+
+BufferSet::~BufferSet() {
+  entries_.clear();  // the buffers go before their memory
+  if (pool_)
+    for (MemoryBlock& block : blocks_) pool_->give(std::move(block));
+}
+
 std::size_t BufferSet::add(VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryKind kind) {
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = std::max<VkDeviceSize>(bytes, 16);  // a zero-sized buffer is invalid
@@ -83,14 +118,25 @@ void BufferSet::allocate() {
         size = offset + e.requirements.size;
       }
       if (block.empty()) break;
-      VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-      info.allocationSize = size;
-      info.memoryTypeIndex = type;
-      Block b;
-      b.memory = make_memory(context_->device(), info);
-      if (host_visible)
-        SUBDIV_VK_CHECK(
-            vkMapMemory(context_->device(), b.memory.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped));
+      std::optional<MemoryBlock> kept = pool_ ? pool_->take(type, size) : std::nullopt;
+      MemoryBlock b;
+      if (kept) {
+        b = std::move(*kept);
+      } else {
+        VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+        // Pooled blocks are rounded up (to 1/16 more at most), so that the next chunk of a
+        // stream, a little larger, still fits.
+        info.allocationSize =
+            pool_ ? std::min(max_allocation_, (size + size / 16 + 65535) / 65536 * 65536) : size;
+        info.allocationSize = std::max(info.allocationSize, size);
+        info.memoryTypeIndex = type;
+        b.memory = make_memory(context_->device(), info);
+        b.size = info.allocationSize;
+        b.type = type;
+        if (host_visible)
+          SUBDIV_VK_CHECK(
+              vkMapMemory(context_->device(), b.memory.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped));
+      }
       for (const Placement& p : block) {
         Entry& e = entries_[p.entry];
         SUBDIV_VK_CHECK(
@@ -103,8 +149,8 @@ void BufferSet::allocate() {
   }
 }
 
-StagedBuffers::StagedBuffers(const Context& context, VkDeviceSize max_allocation)
-    : set_(context, max_allocation),
+StagedBuffers::StagedBuffers(const Context& context, VkDeviceSize max_allocation, MemoryPool* pool)
+    : set_(context, max_allocation, pool),
       direct_(context.info().host_visible && !context.force_staging()) {}
 
 std::size_t StagedBuffers::add(VkDeviceSize bytes, bool upload, bool download) {

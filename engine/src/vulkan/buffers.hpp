@@ -5,6 +5,9 @@
 #include <volk.h>
 
 #include <cstddef>
+#include <deque>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 #include "vulkan/context.hpp"
@@ -24,10 +27,40 @@ enum class MemoryKind {
   Staging,  // host-visible and coherent, for uploads and readbacks through vkCmdCopyBuffer
 };
 
+// One device memory allocation and, when host-visible, where it is mapped.
+struct MemoryBlock {
+  Memory memory;
+  VkDeviceSize size = 0;
+  std::uint32_t type = 0;
+  void* mapped = nullptr;
+};
+
+// Memory blocks kept from one job for the next: the chunks of a streamed job reuse the same
+// memory instead of allocating it again (which on lavapipe means fresh pages to fault in, and
+// memory the allocator may keep from the process). Holds at most a few blocks.
+class MemoryPool {
+ public:
+  // A kept block of `type` holding at least `size` bytes and at most twice that, if any.
+  std::optional<MemoryBlock> take(std::uint32_t type, VkDeviceSize size);
+  // Keeps a block; the oldest beyond kKeep are freed.
+  void give(MemoryBlock block);
+  // Frees every kept block.
+  void clear();
+
+ private:
+  static constexpr std::size_t kKeep = 4;
+  std::mutex mutex_;
+  std::deque<MemoryBlock> blocks_;
+};
+
 class BufferSet {
  public:
-  BufferSet(const Context& context, VkDeviceSize max_allocation)
-      : context_(&context), max_allocation_(max_allocation) {}
+  // `pool` (optional) lends memory blocks and takes them back when the set is destroyed.
+  BufferSet(const Context& context, VkDeviceSize max_allocation, MemoryPool* pool = nullptr)
+      : context_(&context), max_allocation_(max_allocation), pool_(pool) {}
+  ~BufferSet();
+  BufferSet(const BufferSet&) = delete;
+  BufferSet& operator=(const BufferSet&) = delete;
 
   // Creates a buffer (not yet backed by memory); returns its index. bytes may be 0.
   std::size_t add(VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryKind kind);
@@ -47,15 +80,12 @@ class BufferSet {
     VkMemoryRequirements requirements{};
     void* mapped = nullptr;
   };
-  struct Block {
-    Memory memory;
-    void* mapped = nullptr;
-  };
   std::uint32_t memory_type(std::uint32_t type_bits, MemoryKind kind, bool* host_visible) const;
 
   const Context* context_;
   VkDeviceSize max_allocation_;
-  std::vector<Block> blocks_;  // declared first: buffers are destroyed before their memory
+  MemoryPool* pool_;
+  std::vector<MemoryBlock> blocks_;  // declared first: buffers are destroyed before their memory
   std::vector<Entry> entries_;
 };
 
@@ -64,7 +94,7 @@ class BufferSet {
 // that move it. Host code only sees host_pointer(), whichever path is taken.
 class StagedBuffers {
  public:
-  StagedBuffers(const Context& context, VkDeviceSize max_allocation);
+  StagedBuffers(const Context& context, VkDeviceSize max_allocation, MemoryPool* pool = nullptr);
 
   // A device storage buffer; `upload` / `download` say whether the host writes / reads it.
   std::size_t add(VkDeviceSize bytes, bool upload, bool download);

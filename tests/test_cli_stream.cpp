@@ -1,0 +1,163 @@
+// subdiv refine streaming a job in chunks: the files are byte-identical to the unstreamed run's
+// in every streaming format, the process's peak memory stays near the limit, and the progress
+// line shows on a terminal only.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "test_support.hpp"
+
+namespace subdiv::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A closed circle of n points and an open zigzag, refined `levels` times by `scheme`.
+std::string curves_spec(const std::string& scheme, int n, int levels) {
+  std::ostringstream s;
+  s.precision(17);
+  s << R"({"scheme": )" << scheme << R"(, "levels": )" << levels
+    << R"(, "curves": [{"closed": true, "points": [)";
+  for (int i = 0; i < n; ++i)
+    s << (i ? "," : "") << "[" << std::cos(0.1 * i) << "," << std::sin(0.13 * i) << "]";
+  s << R"(]}, {"closed": false, "points": [)";
+  for (int i = 0; i < n / 3; ++i) s << (i ? "," : "") << "[" << i << "," << (i % 2) << "]";
+  s << "]}]}";
+  return s.str();
+}
+
+std::vector<std::string> files_of(const fs::path& dir, const std::string& stem) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().filename().string().rfind(stem, 0) == 0)
+      names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+struct StreamCase {
+  std::string name;
+  std::string spec;
+  std::string limit;
+};
+
+void PrintTo(const StreamCase& c, std::ostream* out) { *out << c.name; }
+
+class Streamed : public ::testing::TestWithParam<StreamCase> {};
+
+TEST_P(Streamed, FilesAreIdenticalToTheWholeRun) {
+  const StreamCase& c = GetParam();
+  const fs::path dir = temp_dir();
+  write_file(dir / "spec.json", c.spec);
+  const CliResult plan =
+      run_cli({"refine", "spec.json", "-o", "x.npy", "--dry-run", "--memory-limit", c.limit}, dir);
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  EXPECT_TRUE(HasSubstr(plan.out, "streamed: ")) << "the limit must force chunks";
+  for (const std::string format : {"npy", "ply", "raw", "csv"}) {
+    SCOPED_TRACE(format);
+    const CliResult whole = run_cli({"refine", "spec.json", "-o", "whole." + format}, dir);
+    ASSERT_EQ(whole.exit_code, 0) << whole.err;
+    const CliResult streamed =
+        run_cli({"refine", "spec.json", "-o", "part." + format, "--memory-limit", c.limit}, dir);
+    ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
+    EXPECT_EQ(streamed.err, "");  // no progress line in a pipe
+    const std::vector<std::string> wholes = files_of(dir, "whole.");
+    const std::vector<std::string> parts = files_of(dir, "part.");
+    ASSERT_EQ(wholes.size(), parts.size());
+    for (std::size_t i = 0; i < wholes.size(); ++i) {
+      std::string a = read_file(dir / wholes[i]), b = read_file(dir / parts[i]);
+      if (wholes[i].ends_with(".json")) {  // the raw sidecar names its own files
+        for (std::string* text : {&a, &b})
+          for (std::size_t at; (at = text->find("whole.")) != std::string::npos;)
+            text->replace(at, 6, "part.");
+      }
+      EXPECT_GT(a.size(), wholes[i] == "whole." + format ? 1000u : 0u) << wholes[i];
+      EXPECT_TRUE(a == b) << wholes[i] << " and " << parts[i] << " differ";
+    }
+    for (const auto& name : wholes) fs::remove(dir / name);
+    for (const auto& name : parts) fs::remove(dir / name);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cli, Streamed,
+    ::testing::Values(
+        StreamCase{"cubic", curves_spec(R"({"type": "bspline", "degree": 3})", 300, 8), "3M"},
+        StreamCase{"four_point", curves_spec(R"({"type": "four-point"})", 90, 10), "2M"},
+        StreamCase{"sierpinski",
+                   R"({"scheme": {"type": "ifs", "preset": "sierpinski"}, "levels": 9,
+                       "pieces": [[[0,0],[1,0],[0.5,0.8]], [[2,0],[3,0],[2.5,-0.8]]]})",
+                   "2M"},
+        StreamCase{"bezier",
+                   R"({"scheme": {"type": "bezier", "degree": 3}, "levels": 15,
+                       "pieces": [[[0,0],[1,2],[2,-1],[3,0]]]})",
+                   "1M"}),
+    [](const auto& info) { return info.param.name; });
+
+// The peak resident memory of a streamed job, less that of a tiny job (the Vulkan loader, the
+// driver, the compiled pipeline, the validation layer), stays within the limit plus an
+// allowance of 16 MiB + 1/8 of the limit for what the accounting does not see: the driver's
+// and the allocator's working memory (llvmpipe's threads, command buffers, malloc arenas).
+TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
+  const fs::path dir = temp_dir();
+  // 16.4 M output points (131 MB of float32): twice the limit's worth of results in doubles.
+  write_file(dir / "big.json", curves_spec(R"({"type": "bspline", "degree": 3})", 1000, 14));
+  write_file(dir / "tiny.json", curves_spec(R"({"type": "bspline", "degree": 3})", 1000, 1));
+  // Both compile the unrolled kernel, so that the baseline holds what it costs.
+  const std::vector<std::string> env = {"SUBDIV_UNROLL_FROM=0"};
+  const CliResult tiny = run_cli({"refine", "tiny.json", "-o", "tiny.npy"}, dir, env);
+  ASSERT_EQ(tiny.exit_code, 0) << tiny.err;
+  for (const long limit_mib : {24L, 64L}) {
+    const CliResult big = run_cli(
+        {"refine", "big.json", "-o", "big.npy", "--memory-limit", std::to_string(limit_mib) + "M"},
+        dir, env);
+    ASSERT_EQ(big.exit_code, 0) << big.err;
+    ASSERT_GT(fs::file_size(dir / "big.npy"), 130'000'000u);
+    const long over = big.peak_rss_kib - tiny.peak_rss_kib;
+    const long allowed = limit_mib * 1024 + 16 * 1024 + limit_mib * 1024 / 8;
+    std::printf(
+        "[ memory   ] limit %ld MiB: peak RSS %ld KiB, tiny job %ld KiB, over it %ld KiB "
+        "(allowed %ld)\n",
+        limit_mib, big.peak_rss_kib, tiny.peak_rss_kib, over, allowed);
+    EXPECT_LE(over, allowed);
+  }
+  // Unstreamed, the same job holds its whole result: far more than either limit.
+  const CliResult whole = run_cli({"refine", "big.json", "-o", "whole.npy"}, dir, env);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_GT(whole.peak_rss_kib - tiny.peak_rss_kib, 200 * 1024);
+  EXPECT_EQ(read_file(dir / "whole.npy"), read_file(dir / "big.npy"));
+}
+
+// The progress line: on a terminal (util-linux `script` gives the program one) and only there,
+// never with --quiet.
+TEST(Progress, OnATerminalOnly) {
+  const fs::path dir = temp_dir();
+  write_file(dir / "spec.json", curves_spec(R"({"type": "bspline", "degree": 3})", 300, 12));
+  const std::string command = std::string("SUBDIV_PROGRESS_AFTER=0 ") + SUBDIV_CLI +
+                              " refine spec.json -o out.npy --memory-limit 8M";
+  const fs::path log = dir / "terminal.txt";
+  for (const bool quiet : {false, true}) {
+    const std::string line = "cd '" + dir.string() + "' && script -qec '" + command +
+                             (quiet ? " --quiet" : "") + "' /dev/null > '" + log.string() + "'";
+    ASSERT_EQ(std::system(line.c_str()), 0) << line;
+    const std::string shown = read_file(log);
+    if (quiet) {
+      EXPECT_EQ(shown, "");
+    } else {
+      EXPECT_TRUE(HasSubstr(shown, "subdiv: "));
+      EXPECT_TRUE(HasSubstr(shown, " points/s"));
+      EXPECT_TRUE(HasSubstr(shown, " left"));
+      EXPECT_TRUE(HasSubstr(shown, "chunk "));
+      EXPECT_TRUE(HasSubstr(shown, "\r\033[K"));  // erased at the end
+    }
+  }
+  // In a pipe, nothing.
+  const CliResult piped = run_cli({"refine", "spec.json", "-o", "out.npy", "--memory-limit", "8M"},
+                                  dir, {"SUBDIV_PROGRESS_AFTER=0"});
+  EXPECT_EQ(piped.exit_code, 0);
+  EXPECT_EQ(piped.err, "");
+}
+
+}  // namespace
+}  // namespace subdiv::test
