@@ -86,6 +86,11 @@ int run_cli(int argc, char** argv) {
                        "print the plan (per level the points, bytes, dispatches and chunks; the "
                        "device memory, the peak memory, the output size) without running it or "
                        "writing a file");
+  refine_app
+      ->add_option("--chunk-points", refine.chunk_points,
+                   "the most output points one chunk of a streamed output holds (default 2^20 "
+                   "on CPU devices, 2^26 on GPUs; the memory limit may make chunks smaller)")
+      ->check(CLI::Range(std::uint64_t{64}, std::uint64_t{1} << 40));
   refine_app->add_flag("--quiet,-q", refine.quiet,
                        "no progress line on stderr (shown only on a terminal, for jobs over "
                        "about a second)");

@@ -26,6 +26,10 @@ const char* precision_name(Precision precision);
 // Throws DeviceError when the Vulkan validation layer (SUBDIV_VALIDATION=1) reported a warning
 // or an error during the refiner's jobs: a validated run only succeeds when it is clean.
 void check_validation(const Refiner& refiner);
+// The chunk size streamed jobs get by default: 2^20 output points on CPU devices (lavapipe)
+// and the CPU reference, where chunks that stay in cache stream fastest (BENCHMARKS.md), and
+// 2^26 on GPUs, where a chunk must be large to amortise its submit.
+std::uint64_t default_chunk_points(const Refiner& refiner);
 // "llvmpipe (LLVM 15.0.6, 256 bits) [cpu]" or "the CPU reference (double precision)".
 std::string describe_backend(const Refiner& refiner);
 
@@ -38,6 +42,9 @@ struct RefineCommand {
   bool all_levels = false;
   bool dry_run = false;  // print the plan, run nothing, write nothing
   bool quiet = false;    // no progress line on stderr
+  // The most output points one chunk of a streamed job holds (see README, streaming); empty:
+  // default_chunk_points() of the device.
+  std::optional<std::uint64_t> chunk_points;
   EngineSettings engine;
 };
 // Refines and writes the output; with dry_run prints the plan to `out` instead.

@@ -44,6 +44,11 @@ const char* precision_name(Precision precision) {
   return precision == Precision::F64 ? "f64" : "f32";
 }
 
+std::uint64_t default_chunk_points(const Refiner& refiner) {
+  const bool gpu = refiner.device() != nullptr && refiner.device()->type != "cpu";
+  return std::uint64_t{1} << (gpu ? 26 : 20);
+}
+
 std::string describe_backend(const Refiner& refiner) {
   if (refiner.backend() == Backend::Cpu || refiner.device() == nullptr)
     return "the CPU reference (double precision)";
@@ -122,6 +127,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   options.memory_limit = limit.bytes;
   if (command.dry_run) {
     Refiner refiner = make_refiner(engine);
+    options.max_chunk_points = command.chunk_points.value_or(default_chunk_points(refiner));
     // A job written whole is planned whole (all_levels plans it so; the device holds every
     // level either way).
     RefineOptions planned = options;
@@ -134,6 +140,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   // one until the whole output is written.
   OutputFiles output(command.output, format, job.family);
   Refiner refiner = make_refiner(engine);
+  options.max_chunk_points = command.chunk_points.value_or(default_chunk_points(refiner));
   NumberSettings numbers;
   numbers.digits = round_trip_digits(engine.precision, engine.backend);
   // The binary formats hold the numbers as the job computed them: the CPU reference in double.

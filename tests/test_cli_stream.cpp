@@ -13,6 +13,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A chunk size no job here reaches: the job runs whole.
+const std::string kWhole = "1099511627776";
+
 // A closed circle of n points and an open zigzag, refined `levels` times by `scheme`.
 std::string curves_spec(const std::string& scheme, int n, int levels) {
   std::ostringstream s;
@@ -56,7 +59,8 @@ TEST_P(Streamed, FilesAreIdenticalToTheWholeRun) {
   EXPECT_TRUE(HasSubstr(plan.out, "streamed: ")) << "the limit must force chunks";
   for (const std::string format : {"npy", "ply", "raw", "csv"}) {
     SCOPED_TRACE(format);
-    const CliResult whole = run_cli({"refine", "spec.json", "-o", "whole." + format}, dir);
+    const CliResult whole =
+        run_cli({"refine", "spec.json", "-o", "whole." + format, "--chunk-points", kWhole}, dir);
     ASSERT_EQ(whole.exit_code, 0) << whole.err;
     const CliResult streamed =
         run_cli({"refine", "spec.json", "-o", "part." + format, "--memory-limit", c.limit}, dir);
@@ -123,7 +127,8 @@ TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
     EXPECT_LE(over, allowed);
   }
   // Unstreamed, the same job holds its whole result: far more than either limit.
-  const CliResult whole = run_cli({"refine", "big.json", "-o", "whole.npy"}, dir, env);
+  const CliResult whole =
+      run_cli({"refine", "big.json", "-o", "whole.npy", "--chunk-points", kWhole}, dir, env);
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
   EXPECT_GT(whole.peak_rss_kib - tiny.peak_rss_kib, 200 * 1024);
   EXPECT_EQ(read_file(dir / "whole.npy"), read_file(dir / "big.npy"));
