@@ -83,10 +83,17 @@ void expect_stream_equals_whole(Refiner& refiner, const char* backend) {
       const CurveBatch input = mixed_batch(rng, c);
       RefineOptions options;
       options.levels = c.levels;
-      const CurveResult whole = refiner.refine(c.scheme, input, options);
-      options.max_chunk_points = chunk;
+      CurveResult whole;
       Collect sink;
-      const StreamReport report = refiner.stream(c.scheme, input, options, sink);
+      StreamReport report;
+      try {  // an exception fails the test with the seed in the trace
+        whole = refiner.refine(c.scheme, input, options);
+        options.max_chunk_points = chunk;
+        report = refiner.stream(c.scheme, input, options, sink);
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << e.what();
+        continue;
+      }
       EXPECT_GT(report.chunks, 3u);
       EXPECT_LE(report.peak_chunk_points, chunk);
       EXPECT_EQ(sink.layout.dim, c.dim);

@@ -76,6 +76,22 @@ TEST(CurveStreamPlan, WindowsOfOneLongCurve) {
     }
 }
 
+TEST(CurveStreamPlan, EveryWindowCanBeRefined) {
+  // Any length, so that the last window is not a short remainder: each has more than K - 2
+  // points and keeps at least one output.
+  for (const bool closed : {false, true})
+    for (const int support : {3, 5, 7})
+      for (std::uint64_t n = 40; n < 400; n += 7) {
+        const CurveStreamPlan plan = plan_curve_stream({n}, {closed}, support, 5, 1024);
+        expect_exact_cover(plan, 1024);
+        for (const CurveChunk& chunk : plan.chunks)
+          for (const CurvePart& part : chunk.parts) {
+            EXPECT_GE(part.count, static_cast<std::uint64_t>(support - 1)) << n;
+            EXPECT_GE(part.keep, 1u) << n;
+          }
+      }
+}
+
 TEST(CurveStreamPlan, DeepLevelsSplitFirst) {
   // One closed curve of 3 points, 30 levels, chunks of 2^16: one point's outputs must stay
   // within 2^16 / 32 = 2^11, so the split level is 30 - 11 = 19.

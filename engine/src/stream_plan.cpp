@@ -118,10 +118,14 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
       add(whole, outputs);
       continue;
     }
-    // A window computes at most 2E outputs it drops (its halo's), so it keeps chunk - 2E.
+    // A window computes at most 2E outputs it drops (its halo's), so it keeps chunk - 2E, in
+    // windows of equal size: none is so short that its points could not be refined (each keeps
+    // more than half a chunk, far more than E outputs, so it has more than K - 2 points).
     const auto span = static_cast<std::int64_t>(chunk_points) - 2 * expansion;
-    for (std::int64_t i0 = 0; i0 < static_cast<std::int64_t>(outputs); i0 += span) {
-      const std::int64_t i1 = std::min(i0 + span, static_cast<std::int64_t>(outputs));
+    const auto total = static_cast<std::int64_t>(outputs);
+    const std::int64_t windows = (total + span - 1) / span;
+    for (std::int64_t w = 0; w < windows; ++w) {
+      const std::int64_t i0 = total * w / windows, i1 = total * (w + 1) / windows;
       const CurvePart part =
           window_part(c, plan.split_sizes[c], closed[c] != 0, support, below, i0, i1);
       const std::uint64_t produced =
