@@ -1,5 +1,8 @@
 #include "csv_writer.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include "number_format.hpp"
 #include "result_writer.hpp"
 
@@ -30,6 +33,9 @@ void CsvWriter::write(std::span<const double> coords) {
   const auto dim = static_cast<std::size_t>(dim_);
   const auto r = static_cast<std::uint64_t>(layout_.tuple_size);
   const std::uint64_t per_root = layout_.roots > 0 ? layout_.pieces / layout_.roots : 0;
+  if (point_ + coords.size() / dim > layout_.points)
+    throw std::logic_error("CsvWriter: more points than the layout's " +
+                           std::to_string(layout_.points));
   for (std::size_t at = 0; at + dim <= coords.size(); at += dim, ++point_) {
     if (level_column_) std::fprintf(out_, "%d,", level_);
     if (family_ == Family::Curves) {
@@ -50,6 +56,12 @@ void CsvWriter::write(std::span<const double> coords) {
   }
 }
 
+void CsvWriter::finish() const {
+  if (point_ != layout_.points)
+    throw std::logic_error("CsvWriter: " + std::to_string(point_) +
+                           " points written, the layout has " + std::to_string(layout_.points));
+}
+
 void write_csv(std::FILE* out, const Job& job, const JobResult& result, int digits,
                bool all_levels) {
   CsvWriter writer(out, job.family, job.dim(), digits, all_levels);
@@ -65,6 +77,7 @@ void write_csv(std::FILE* out, const Job& job, const JobResult& result, int digi
       writer.begin_level(layout_of(result.pieces[b], roots), level);
       writer.write(result.pieces[b].coords);
     }
+    writer.finish();
   }
 }
 

@@ -23,6 +23,8 @@ class CsvWriter {
   void begin_level(const ResultLayout& layout, int level);
   // The rows of the next points of the level (dim coordinates each).
   void write(std::span<const double> coords);
+  // Checks that the level's points all came (std::logic_error otherwise: a caller's bug).
+  void finish() const;
 
  private:
   std::FILE* out_;

@@ -26,12 +26,17 @@ std::string count(double n) {
 
 Progress::Progress(std::FILE* out, bool enabled) : out_(out), enabled_(enabled) {
   if (const char* env = std::getenv("SUBDIV_PROGRESS_AFTER")) after_s_ = std::atof(env);
-  start_ = last_draw_ = std::chrono::steady_clock::now();
+  start_ = std::chrono::steady_clock::now();
+  last_draw_ = start_ - std::chrono::seconds(1);  // the first line may come at once
 }
 
 Progress::~Progress() { finish(); }
 
-bool Progress::wanted(bool quiet) { return !quiet && ::isatty(STDERR_FILENO) == 1; }
+bool Progress::wanted(bool quiet, bool output_on_stdout) {
+  // CSV on stdout to the same terminal would interleave with the line.
+  if (output_on_stdout && ::isatty(STDOUT_FILENO) == 1) return false;
+  return !quiet && ::isatty(STDERR_FILENO) == 1;
+}
 
 void Progress::start(std::uint64_t total_points) {
   std::lock_guard lock(mutex_);
@@ -42,14 +47,14 @@ void Progress::start(std::uint64_t total_points) {
 void Progress::advance(std::uint64_t points) {
   std::lock_guard lock(mutex_);
   points_ += points;
-  draw(false);
+  draw();
 }
 
 void Progress::chunk_done(std::uint64_t done, std::uint64_t total) {
   std::lock_guard lock(mutex_);
   chunks_done_ = done;
   chunks_ = total;
-  draw(true);
+  draw();  // at most ten times a second, however small the chunks
 }
 
 void Progress::finish() {
@@ -61,12 +66,12 @@ void Progress::finish() {
   enabled_ = false;
 }
 
-void Progress::draw(bool force) {
+void Progress::draw() {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   if (elapsed < after_s_) return;
-  if (!force && std::chrono::duration<double>(now - last_draw_).count() < 0.1) return;
+  if (std::chrono::duration<double>(now - last_draw_).count() < 0.1) return;
   last_draw_ = now;
   const double rate = elapsed > 0 ? static_cast<double>(points_) / elapsed : 0;
   const double fraction =

@@ -28,11 +28,12 @@ class Progress {
   // Erases the line (if shown).
   void finish();
 
-  // Whether a progress line belongs on stderr: a terminal, and not --quiet.
-  static bool wanted(bool quiet);
+  // Whether a progress line belongs on stderr: a terminal, not --quiet, and not an output
+  // going to stdout on a terminal.
+  static bool wanted(bool quiet, bool output_on_stdout);
 
  private:
-  void draw(bool force);
+  void draw();  // redraws if enabled, past the delay and 0.1 s after the last
 
   std::FILE* out_;
   bool enabled_;

@@ -147,7 +147,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   numbers.precision = engine.backend == Backend::Cpu ? Precision::F64 : engine.precision;
   if (streamed) {
     const std::unique_ptr<ResultWriter> writer = make_result_writer(output, format, job, numbers);
-    Progress progress(stderr, Progress::wanted(command.quiet));
+    Progress progress(stderr, Progress::wanted(command.quiet, command.output == "-"));
     ProgressSink sink(*writer, progress);
     stream_job(refiner, job, options, sink);
     writer->finish();

@@ -126,7 +126,7 @@ class CsvResultWriter : public ResultWriter {
     csv_.begin_level(layout, job_.levels);
   }
   void write(std::span<const double> coords) override { csv_.write(coords); }
-  void finish() override {}
+  void finish() override { csv_.finish(); }
 
  private:
   const Job& job_;

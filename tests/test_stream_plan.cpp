@@ -123,6 +123,28 @@ TEST(CurveStreamPlan, BatchesGroupWholeCurvesAndWindowLongOnes) {
   EXPECT_TRUE(window);
 }
 
+TEST(CurveStreamPlan, HugeJobsArePlannedWithoutOverflowOrRefusedUpFront) {
+  // 4 * 2^40 outputs in chunks of 2^26: 65,536 windows of equal size, exactly covered.
+  const CurveStreamPlan deep = plan_curve_stream({4}, {1}, 4, 40, std::uint64_t{1} << 26);
+  EXPECT_EQ(deep.offsets.back(), std::uint64_t{4} << 40);
+  expect_exact_cover(deep, std::uint64_t{1} << 26);
+  // Beyond 2^44 outputs, or 2^24 chunks, nothing is built.
+  EXPECT_THROW(plan_curve_stream({4}, {1}, 4, 44, std::uint64_t{1} << 26), CapacityError);
+  EXPECT_THROW(plan_curve_stream({4}, {1}, 4, 40, 4096), CapacityError);
+  EXPECT_THROW(plan_piece_stream(1, 3, 40, 1u << 20), CapacityError);
+}
+
+TEST(CurveStreamPlan, LevelZeroIsCutIntoWindowsToo) {
+  const CurveStreamPlan plan = plan_curve_stream({1000, 3}, {0, 1}, 4, 0, 100);
+  expect_exact_cover(plan, 100);
+  EXPECT_GE(plan.chunks.size(), 10u);
+  for (const CurveChunk& chunk : plan.chunks)
+    for (const CurvePart& part : chunk.parts)
+      if (part.window) {
+        EXPECT_EQ(part.count, part.keep);  // no halo without levels
+      }
+}
+
 TEST(CurveStreamPlan, TooSmallChunksAreRefused) {
   EXPECT_THROW(plan_curve_stream({100}, {0}, 4, 3, 63), CapacityError);
 }

@@ -10,6 +10,8 @@ namespace subdiv {
 namespace {
 
 constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+constexpr double kMaxStreamPoints = 17592186044416.0;  // 2^44 (140 TB of 2-D float32)
+constexpr double kMaxChunks = 16777216.0;              // 2^24
 
 // floor(a / b) for b > 0 and a of either sign.
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
@@ -31,6 +33,17 @@ int levels_below_split(int levels, std::uint64_t growth, std::uint64_t max_expan
   }
   if (growth <= 1) below = levels;
   return below;
+}
+
+// Refuses a job whose output or number of chunks is beyond what a plan can list.
+void check_stream_size(double outputs, std::uint64_t chunk) {
+  if (outputs > kMaxStreamPoints)
+    throw CapacityError(
+        "the output would have " + std::to_string(outputs) + " points; subdiv streams at most 2^44",
+        ~std::uint64_t{0});
+  if (outputs / static_cast<double>(chunk) > kMaxChunks)
+    throw CapacityError("chunks of " + std::to_string(chunk) + " points would be over 2^24 of them",
+                        static_cast<std::uint64_t>(outputs));
 }
 
 // Windows of one curve, each keeping at most `span` outputs: the outputs [i0, i1) of a curve of
@@ -89,6 +102,11 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
   plan.split_level = levels - below;
   const auto expansion = static_cast<std::int64_t>(grown);
 
+  // Bounded before anything is built: the plan lists every chunk.
+  double outputs_total = 0;
+  for (std::size_t c = 0; c < sizes.size(); ++c)
+    outputs_total += static_cast<double>(refined_size(sizes[c], closed[c] != 0, support, levels));
+  check_stream_size(outputs_total, chunk_points);
   plan.offsets.push_back(0);
   for (std::size_t c = 0; c < sizes.size(); ++c) {
     const bool is_closed = closed[c] != 0;
@@ -110,7 +128,7 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
   };
   for (std::size_t c = 0; c < sizes.size(); ++c) {
     const std::uint64_t outputs = plan.offsets[c + 1] - plan.offsets[c];
-    if (outputs <= chunk_points || below == 0) {
+    if (outputs <= chunk_points) {
       CurvePart whole;
       whole.curve = c;
       whole.count = plan.split_sizes[c];
@@ -124,8 +142,10 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
     const auto span = static_cast<std::int64_t>(chunk_points) - 2 * expansion;
     const auto total = static_cast<std::int64_t>(outputs);
     const std::int64_t windows = (total + span - 1) / span;
+    const std::int64_t size = total / windows, longer = total % windows;  // no overflow
+    const auto start = [&](std::int64_t w) { return w * size + std::min(w, longer); };
     for (std::int64_t w = 0; w < windows; ++w) {
-      const std::int64_t i0 = total * w / windows, i1 = total * (w + 1) / windows;
+      const std::int64_t i0 = start(w), i1 = start(w + 1);
       const CurvePart part =
           window_part(c, plan.split_sizes[c], closed[c] != 0, support, below, i0, i1);
       const std::uint64_t produced =
@@ -156,6 +176,7 @@ PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
   if (plan.split_pieces > kSaturated / subtree)
     throw CapacityError("the job has more than 2^62 pieces", kSaturated);
   plan.pieces = plan.split_pieces * subtree;
+  check_stream_size(static_cast<double>(plan.pieces), chunk_pieces);
   const std::uint64_t per_chunk = std::max<std::uint64_t>(1, chunk_pieces / subtree);
   for (std::uint64_t first = 0; first < plan.split_pieces; first += per_chunk)
     plan.chunks.push_back({first, std::min(per_chunk, plan.split_pieces - first)});

@@ -32,10 +32,15 @@ CurveBatch sizes_only(const CurveStreamPlan& plan, const CurveBatch& input) {
 
 // The bytes a curve chunk holds besides the backend's: its input and two results (the one being
 // written and the one being made).
-std::uint64_t host_bytes(const CurveChunk& chunk, const CurveBatch& batch) {
+std::uint64_t host_bytes(const CurveChunk& chunk, const CurveBatch& batch, int levels) {
   const auto dim = static_cast<std::uint64_t>(batch.dim);
   const std::uint64_t per_curve = sizeof(std::size_t) + 1;
-  return batch_bytes(batch) + 2 * (chunk.produced * dim * kDouble + chunk.parts.size() * per_curve);
+  // The chunk's plan on the host: per level and curve its offsets, start, block base and
+  // blocks (4 x 4 bytes, twice: the plan and the tables made from it), and a block's curve.
+  const std::uint64_t plan = chunk.parts.size() * static_cast<std::uint64_t>(levels + 1) * 32 +
+                             2 * chunk.produced / 16 * 4;
+  return batch_bytes(batch) + plan +
+         2 * (chunk.produced * dim * kDouble + chunk.parts.size() * per_curve);
 }
 
 // Halves the chunk size until every chunk fits; `attempt(points)` returns the peak it holds or
@@ -89,7 +94,8 @@ StreamPeak curve_peak(const CurveStreamPlan& plan, const CurveBatch& input, int 
   const int below = levels - plan.split_level;
   for (const CurveChunk& chunk : plan.chunks) {
     const CurveBatch batch = chunk_batch(chunk, split, false);
-    const std::uint64_t host = host_bytes(chunk, batch) + batch.point_count() * input.dim * kDouble;
+    const std::uint64_t host =
+        host_bytes(chunk, batch, below) + batch.point_count() * input.dim * kDouble;
     const std::uint64_t may_hold = remaining(memory, held + split_bytes + host, "a chunk");
     const std::uint64_t device = backend.measure(batch, below, may_hold);
     peak.device = std::max(peak.device, device);
@@ -187,9 +193,11 @@ CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input
                                const StreamBackend<CurveBatch>& backend) {
   std::vector<std::uint64_t> sizes(input.curve_count());
   for (std::size_t c = 0; c < sizes.size(); ++c) sizes[c] = input.curve_size(c);
-  std::uint64_t total = 0;
+  double outputs = 0;  // in floating point: refined sizes saturate at 2^62 each
   for (std::size_t c = 0; c < sizes.size(); ++c)
-    total += refined_size(sizes[c], input.closed[c] != 0, scheme.support(), levels);
+    outputs +=
+        static_cast<double>(refined_size(sizes[c], input.closed[c] != 0, scheme.support(), levels));
+  const auto total = static_cast<std::uint64_t>(std::min(outputs, 4e18));
   const std::uint64_t guess =
       std::max<std::uint64_t>(64, first_guess(memory, memory.held + batch_bytes(input),
                                               static_cast<std::uint64_t>(input.dim), total));

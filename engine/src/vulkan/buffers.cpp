@@ -12,13 +12,12 @@ std::optional<MemoryBlock> MemoryPool::take(std::uint32_t type, VkDeviceSize siz
   std::lock_guard lock(mutex_);
   auto best = blocks_.end();
   for (auto it = blocks_.begin(); it != blocks_.end(); ++it)
-    if (it->type == type && it->size >= size && it->size <= 2 * size &&
-        (best == blocks_.end() || it->size < best->size))
+    if (it->type == type && it->size >= size && (best == blocks_.end() || it->size < best->size))
       best = it;
   if (best == blocks_.end()) {
-    // Blocks too small for this job are of no use to the next ones of a stream either (its
-    // chunks grow or stay alike): freed, so that the new block does not add to them.
-    std::erase_if(blocks_, [&](const MemoryBlock& b) { return b.type == type && b.size < size; });
+    // None fits: all of this type are freed before a new block is made, so that the memory
+    // held is never more than the largest job's (what the stream's plan accounts for).
+    std::erase_if(blocks_, [&](const MemoryBlock& b) { return b.type == type; });
     return std::nullopt;
   }
   MemoryBlock block = std::move(*best);
@@ -124,11 +123,7 @@ void BufferSet::allocate() {
         b = std::move(*kept);
       } else {
         VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-        // Pooled blocks are rounded up (to 1/16 more at most), so that the next chunk of a
-        // stream, a little larger, still fits.
-        info.allocationSize =
-            pool_ ? std::min(max_allocation_, (size + size / 16 + 65535) / 65536 * 65536) : size;
-        info.allocationSize = std::max(info.allocationSize, size);
+        info.allocationSize = size;
         info.memoryTypeIndex = type;
         b.memory = make_memory(context_->device(), info);
         b.size = info.allocationSize;

@@ -40,7 +40,8 @@ struct MemoryBlock {
 // memory the allocator may keep from the process). Holds at most a few blocks.
 class MemoryPool {
  public:
-  // A kept block of `type` holding at least `size` bytes and at most twice that, if any.
+  // The smallest kept block of `type` holding at least `size` bytes; if there is none, frees
+  // every kept block of that type and returns nothing.
   std::optional<MemoryBlock> take(std::uint32_t type, VkDeviceSize size);
   // Keeps a block; the oldest beyond kKeep are freed.
   void give(MemoryBlock block);
