@@ -2,7 +2,8 @@
 // One IFS level, unrolled: each invocation refines GROUP consecutive parent pieces. It loads them
 // as whole vec4s, computes each distinct new point of the stacked matrix (ROWS of them) once per
 // parent, and stores the m children (child j of parent t is piece t*m + j, vertex v of it is
-// row SLOT(j*R + v)) as whole vec4s. GROUP is chosen so that GROUP parents fill whole vec4s; the
+// row SLOT(j*R + v)) as whole vec4s; for an indexed mesh's last level it stores the distinct
+// rows themselves. GROUP is chosen so that GROUP parents fill whole vec4s, in and out; the
 // level buffers are padded to whole groups. The weights and the slots are specialization
 // constants, so every index is a compile-time constant once the loops are unrolled and
 // everything lives in registers; the matrix form of a scheme is the stacked form with
@@ -18,6 +19,9 @@ layout(constant_id = 2) const int R = 3;      // points per piece
 layout(constant_id = 3) const int M = 3;      // maps
 layout(constant_id = 4) const int ROWS = 9;   // distinct new points per parent
 layout(constant_id = 5) const int GROUP = 2;  // parents per invocation
+// Points stored per parent: its children's, M*R, each copied from its row SLOT(s); or, for an
+// indexed mesh's last level, each distinct row once (OUTS = ROWS, SLOT(s) = s).
+layout(constant_id = 6) const int OUTS = 9;
 #define W(n) layout(constant_id = 100 + n) const SCALAR W##n = SCALAR(0);
 #define SLOT(n) layout(constant_id = 200 + n) const int SLOT##n = 0;
 W(0)
@@ -150,7 +154,7 @@ SLOT(62)
 SLOT(63)
 
 const int IN_SCALARS = GROUP * R * DIM;
-const int OUT_SCALARS = GROUP * M * R * DIM;
+const int OUT_SCALARS = GROUP * OUTS * DIM;
 
 layout(push_constant) uniform Push { IfsUnrolledParams p; };
 layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
@@ -187,9 +191,9 @@ void main() {
 
   VEC4 children[OUT_SCALARS / 4];
   [[unroll]] for (int t = 0; t < GROUP; ++t)
-    [[unroll]] for (int s = 0; s < M * R; ++s)
+    [[unroll]] for (int s = 0; s < OUTS; ++s)
       [[unroll]] for (int d = 0; d < DIM; ++d) {
-        const int o = (t * M * R + s) * DIM + d;
+        const int o = (t * OUTS + s) * DIM + d;
         children[o / 4][o % 4] = rows[(t * ROWS + slot(s)) * DIM + d];
       }
   const uint out_at = (first * uint(OUT_SCALARS) - p.out_base) / 4u;

@@ -122,6 +122,81 @@ TEST_F(GpuTest, IfsOutputTooLargeIsRefusedWithTheSizeItNeeds) {
   }
 }
 
+// The indexed mesh holds each parent's distinct new points once; indexing it gives back the
+// pieces refine() returns, bit for bit (the same sums), and the reference's within tolerance.
+TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  RefinerOptions cpu_options;
+  cpu_options.backend = Backend::Cpu;
+  Refiner cpu(cpu_options);
+  for (const IfsScheme& scheme : {IfsScheme::four_thirds(true), IfsScheme::sierpinski(),
+                                  IfsScheme::four_thirds(false), IfsScheme::bezier(3)})
+    for (const int dim : {1, 2, 3}) {
+      SCOPED_TRACE(scheme.name + ", dim " + std::to_string(dim));
+      const PieceBatch input = random_pieces(rng, dim, scheme.tuple_size, 3, 0.5, 2.0);
+      RefineOptions options;
+      options.levels = 1 + static_cast<int>(rng() % 5);
+      const PieceBatch pieces = gpu().refine(scheme, input, options).last();
+      const IndexedPieces mesh = gpu().refine_indexed(scheme, input, options);
+      ASSERT_EQ(mesh.rows, scheme.row_count());
+      ASSERT_EQ(mesh.piece_count(), pieces.piece_count());
+      const auto r = static_cast<std::size_t>(scheme.tuple_size);
+      const auto d = static_cast<std::size_t>(dim);
+      std::size_t differing = 0;
+      for (std::size_t t = 0; t < pieces.piece_count(); ++t)
+        for (int v = 0; v < scheme.tuple_size; ++v)
+          for (std::size_t c = 0; c < d; ++c)
+            differing += pieces.coords[(t * r + static_cast<std::size_t>(v)) * d + c] !=
+                         mesh.coords[mesh.vertex(t, v) * d + c];
+      EXPECT_EQ(differing, 0u);
+      const IndexedPieces reference = reference::refine_indexed(scheme, input, options.levels);
+      EXPECT_LE(max_abs_diff(mesh.coords, reference.coords),
+                tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
+      EXPECT_EQ(cpu.refine_indexed(scheme, input, options).coords, reference.coords);
+    }
+  // Split bindings and dispatches give the same mesh.
+  {
+    const PieceBatch input = random_pieces(rng, 2, 3, 5, 0.0, 1.0);
+    RefineOptions options;
+    options.levels = 5;
+    const IndexedPieces whole = gpu().refine_indexed(IfsScheme::four_thirds(true), input, options);
+    ScopedEnv range("SUBDIV_MAX_STORAGE_RANGE", "2000");
+    ScopedEnv groups("SUBDIV_MAX_WORKGROUP_COUNT", "2");
+    EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(true), input, options).coords,
+              whole.coords);
+  }
+  // The four maps with thirds: 9 points per parent instead of 12.
+  PieceBatch tri;
+  tri.coords = {0, 0, 1, 0, 0.5, 0.8};
+  RefineOptions options;
+  options.levels = 3;
+  EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(true), tri, options).coords.size(),
+            16u * 9 * 2);
+}
+
+TEST_F(GpuTest, IfsIndexedMeshRefusesWhatItCannotDo) {
+  PieceBatch input;
+  input.tuple_size = 16;
+  input.coords = std::vector<double>(32, 1.0);
+  RefineOptions options;
+  options.levels = 2;
+  EXPECT_TRUE(
+      HasSubstr(input_error([&] { gpu().refine_indexed(IfsScheme::bezier(15), input, options); }),
+                "too large for the unrolled kernel"));
+  options.levels = 0;
+  PieceBatch tri;
+  tri.coords = {0, 0, 1, 0, 0.5, 0.8};
+  EXPECT_TRUE(
+      HasSubstr(input_error([&] { gpu().refine_indexed(IfsScheme::sierpinski(), tri, options); }),
+                "levels >= 1"));
+  options.levels = 2;
+  options.indexed = true;
+  EXPECT_TRUE(HasSubstr(input_error([&] { gpu().refine(IfsScheme::sierpinski(), tri, options); }),
+                        "refine_indexed"));
+}
+
 TEST_F(GpuTest, IfsTupleSizeMismatchIsRefused) {
   PieceBatch input;
   input.tuple_size = 4;

@@ -347,7 +347,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
 }
 
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits) {
+                 const PlanLimits& limits, bool indexed) {
   IfsPlan plan;
   plan.dim = batch.dim;
   plan.tuple_size = scheme.tuple_size;
@@ -381,6 +381,19 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
                        plan.map_count * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_SLOTS &&
                        group * plan.map_count * r_dim <= 256;
     plan.group = small ? group : 0;
+    if (indexed) {
+      if (levels < 1) throw InputError("indexed: an indexed mesh needs levels >= 1");
+      // The last level stores p points per parent: groups fill whole vec4s of those too.
+      const int rows_dim = plan.row_count * plan.dim;
+      const int lcm = std::lcm(group, 4 / std::gcd(rows_dim, 4));
+      if (!small || lcm * rows_dim > 256)
+        throw InputError("indexed: " + scheme.name + " is too large for the unrolled kernel (" +
+                         std::to_string(plan.row_count) + " rows of " +
+                         std::to_string(plan.tuple_size) +
+                         "); an indexed mesh needs p*r <= 64 and m*r <= 64");
+      plan.group = lcm;
+      plan.indexed = true;
+    }
   }
   const std::uint64_t group = static_cast<std::uint64_t>(std::max(plan.group, 1));
   std::uint64_t pieces = batch.piece_count();
@@ -388,24 +401,32 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
   std::uint64_t bytes =
       round_up(plan.slots.size() * 4, 256) + round_up(scheme.rows.size() * plan.scalar_bytes, 256);
   for (int level = 0; level <= levels; ++level) {
-    if (level > 0) {
+    // An indexed mesh's last level holds, per parent, its p distinct new points.
+    const bool rows_of_parents = plan.indexed && level == levels;
+    if (level > 0 && !rows_of_parents) {
       if (pieces > std::numeric_limits<std::uint64_t>::max() / (m * piece_bytes * 4))
         throw CapacityError("level " + std::to_string(level) + " would hold more than 2^64 bytes",
                             std::numeric_limits<std::uint64_t>::max());
       pieces *= m;
       device_pieces *= m;  // still whole groups
     }
-    check_level_capacity(level, device_pieces * r, plan.dim, plan.scalar_bytes, limits);
-    bytes += round_up(device_pieces * piece_bytes, 256);
+    const auto tuple = static_cast<std::uint64_t>(rows_of_parents ? plan.row_count : r);
+    check_level_capacity(level, device_pieces * tuple, plan.dim, plan.scalar_bytes, limits);
+    bytes += round_up(device_pieces * tuple * plan.dim * plan.scalar_bytes, 256);
     IfsLevelPlan lp;
     lp.pieces = pieces;
     lp.device_pieces = device_pieces;
+    lp.tuple = static_cast<int>(tuple);
     plan.levels.push_back(lp);
   }
   plan.device_bytes = bytes;
   check_total(bytes, limits);
 
-  const std::uint64_t per_binding = points_per_binding(limits, m * piece_bytes);
+  const std::uint64_t outs =
+      std::max<std::uint64_t>(m * r, plan.indexed ? static_cast<std::uint64_t>(plan.row_count)
+                                                  : 0);  // points a parent stores
+  const std::uint64_t per_binding =
+      points_per_binding(limits, outs * static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes);
   // Invocations: one per group of parents (unrolled), or one per row of a parent (generic).
   const std::uint64_t per_dispatch =
       plan.group > 0 ? std::uint64_t{limits.max_groups} * limits.local_size * group

@@ -113,7 +113,9 @@ struct IfsChunk {
 struct IfsLevelPlan {
   std::uint64_t pieces = 0;         // logical pieces (the result: the first `pieces` of the buffer)
   std::uint64_t device_pieces = 0;  // pieces the level buffer holds: whole groups
-  std::vector<IfsChunk> chunks;     // parents of the previous level, in whole groups
+  int tuple = 0;  // points per piece in the buffer: r, or p for an indexed mesh's last level,
+                  // whose "pieces" are the parents (their p distinct new points each)
+  std::vector<IfsChunk> chunks;  // parents of the previous level, in whole groups
 };
 
 struct IfsPlan {
@@ -128,6 +130,7 @@ struct IfsPlan {
   std::vector<IfsLevelPlan> levels;
   std::vector<std::uint32_t> slots;  // row q's child slots: slots[slots[q] .. slots[q+1]-1]
   std::uint64_t device_bytes = 0;
+  bool indexed = false;  // the last level is an indexed mesh (see IndexedPieces)
 };
 
 // Both throw InputError for a batch the scheme cannot refine (an open curve too short) and
@@ -135,7 +138,7 @@ struct IfsPlan {
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
                    Precision precision, const PlanLimits& limits);
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits);
+                 const PlanLimits& limits, bool indexed = false);
 
 // "1.5 GiB", "12.0 MiB", "512 B".
 std::string format_bytes(std::uint64_t bytes);

@@ -103,11 +103,12 @@ class PieceCollector : public ResultSink {
 
 // The outputs of a mask job over all its levels (for the kernel choice of its chunks).
 std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& curves, int levels) {
-  std::uint64_t total = 0;
+  double total = 0;  // sizes saturate at 2^62: summed in floating point
   for (std::size_t c = 0; c < curves.curve_count(); ++c)
     for (int l = 1; l <= levels; ++l)
-      total += refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(), l);
-  return total;
+      total += static_cast<double>(
+          refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(), l));
+  return static_cast<std::uint64_t>(std::min(total, 1e19));
 }
 
 // The chunks of a stream reuse their device memory (see VulkanBackend::reuse_memory) for the
@@ -145,6 +146,7 @@ RunTiming PreparedJob::run() {
   return {t.wall_ms, t.gpu_ms};
 }
 CurveResult PreparedJob::curves() const { return impl_->job->curves(); }
+IndexedPieces PreparedJob::indexed() const { return impl_->job->indexed(); }
 PieceResult PreparedJob::pieces() const { return impl_->job->pieces(); }
 std::uint64_t PreparedJob::device_bytes() const { return impl_->device_bytes; }
 
@@ -232,6 +234,8 @@ class Refiner::Impl {
 
   PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
                      const RefineOptions& options) {
+    if (options.indexed)
+      throw InputError("indexed: an indexed mesh comes from Refiner::refine_indexed");
     if (!vulkan_) {
       check(scheme, pieces, options);
       plan_ifs(scheme, pieces, options.levels, Precision::F64, host_limits(options));
@@ -273,15 +277,30 @@ class Refiner::Impl {
     need_vulkan();
     check_precision(options.precision);
     const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, options.precision,
-                                  device_limits(*vulkan_, options));
+                                  device_limits(*vulkan_, options), options.indexed);
     auto impl = std::make_unique<PreparedJob::Impl>();
     impl->job = vulkan_->prepare(plan, scheme, pieces, options.all_levels);
     impl->device_bytes = plan.device_bytes;
     return PreparedJob(std::move(impl));
   }
 
+  IndexedPieces refine_indexed(const IfsScheme& scheme, const PieceBatch& pieces,
+                               RefineOptions options) {
+    options.indexed = true;
+    check(scheme, pieces, options);
+    if (!vulkan_) {
+      plan_ifs(scheme, pieces, options.levels, Precision::F64, host_limits(options), true);
+      return reference::refine_indexed(scheme, pieces, options.levels);
+    }
+    PreparedJob job = prepare(scheme, pieces, options);
+    last_timing_ = job.run();
+    return job.indexed();
+  }
+
   void check(const IfsScheme& scheme, const PieceBatch& pieces, const RefineOptions& options) {
     check_options(options);
+    if (options.indexed && options.all_levels)
+      throw InputError("indexed: an indexed mesh holds the last level only, not all levels");
     scheme.validate();
     check_batch(scheme, pieces);
     if (!options.allow_non_affine && !scheme.is_affine())
@@ -389,6 +408,7 @@ class Refiner::Impl {
   static void check_stream(const RefineOptions& options) {
     if (options.all_levels)
       throw InputError("all_levels: a streamed job delivers its last level only");
+    if (options.indexed) throw InputError("indexed: an indexed mesh is not streamed");
   }
 
   // What a job may hold at once: its memory limit, else all there is (the device's limits
@@ -412,11 +432,12 @@ class Refiner::Impl {
   // The bytes of a whole last level in doubles, as refine() returns it.
   static std::uint64_t result_bytes(const MaskScheme& scheme, const CurveBatch& curves,
                                     const RefineOptions& options) {
-    std::uint64_t points = 0;
+    double points = 0;
     for (std::size_t c = 0; c < curves.curve_count(); ++c)
-      points += refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(),
-                             options.levels);
-    return points * static_cast<std::uint64_t>(curves.dim) * sizeof(double);
+      points += static_cast<double>(refined_size(curves.curve_size(c), curves.closed[c] != 0,
+                                                 scheme.support(), options.levels));
+    const double bytes = points * curves.dim * sizeof(double);
+    return bytes >= 4e18 ? ~std::uint64_t{0} >> 2 : static_cast<std::uint64_t>(bytes);
   }
   static std::uint64_t result_bytes(const IfsScheme& scheme, const PieceBatch& pieces,
                                     const RefineOptions& options) {
@@ -538,6 +559,11 @@ CurveResult Refiner::refine(const MaskScheme& scheme, const CurveBatch& curves,
 PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
                             const RefineOptions& options) {
   return impl_->refine(scheme, pieces, options);
+}
+
+IndexedPieces Refiner::refine_indexed(const IfsScheme& scheme, const PieceBatch& pieces,
+                                      const RefineOptions& options) {
+  return impl_->refine_indexed(scheme, pieces, options);
 }
 
 StreamReport Refiner::stream(const MaskScheme& scheme, const CurveBatch& curves,

@@ -38,4 +38,27 @@ struct PieceBatch {
   std::span<const double> piece(std::size_t t) const;
 };
 
+// The last level of an IFS job as an indexed mesh: for each parent piece of the level before,
+// the p distinct new points of the stacked form (its rows), once; the level's piece t*m + j is
+// parent t's rows maps[j][0..r-1] (the same pattern for every parent). Point q of parent t has
+// coords[(t*p + q)*dim .. +dim-1].
+struct IndexedPieces {
+  int dim = 2;
+  int tuple_size = 3;                  // r
+  int rows = 0;                        // p: points per parent
+  std::vector<std::vector<int>> maps;  // m lists of r row indices
+  std::vector<double> coords;
+
+  std::size_t parent_count() const {
+    return rows > 0 ? coords.size() / (static_cast<std::size_t>(rows) * dim) : 0;
+  }
+  std::size_t piece_count() const { return parent_count() * maps.size(); }
+  // The point index of vertex v of piece `piece` of the level.
+  std::size_t vertex(std::size_t piece, int v) const {
+    const std::size_t m = maps.size();
+    return piece / m * static_cast<std::size_t>(rows) +
+           static_cast<std::size_t>(maps[piece % m][static_cast<std::size_t>(v)]);
+  }
+};
+
 }  // namespace subdiv

@@ -31,6 +31,11 @@ double eta(int degree, double t);
 // One IFS level: every piece T becomes the m pieces M_j T, child j of piece t at t*m + j.
 std::vector<double> ifs_level(const IfsScheme& scheme, std::span<const double> coords, int dim);
 
+// The distinct new points of one IFS level: for each piece T, row q of the stacked matrix
+// applied to T, for q = 0..p-1 (what an indexed mesh holds per parent).
+std::vector<double> ifs_rows(const IfsScheme& scheme, std::span<const double> coords, int dim);
+// `levels` IFS levels as an indexed mesh (levels >= 1): levels - 1 levels, then ifs_rows.
+IndexedPieces refine_indexed(const IfsScheme& scheme, const PieceBatch& input, int levels);
 // `levels` mask levels of every curve of the batch (levels = 0 returns the input).
 // With all_levels, returns levels+1 batches (the input first), else only the last.
 std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch& input, int levels,

@@ -35,6 +35,8 @@ struct RefineOptions {
   bool all_levels = false;                    // return every level, the input first
   bool allow_non_affine = false;              // accept masks / maps that are not affine
   std::optional<std::uint64_t> memory_limit;  // bytes the job may hold (device and host)
+  // IFS: the last level as an indexed mesh (Refiner::refine_indexed, PreparedJob::indexed).
+  bool indexed = false;
   // Streaming only: the most output points one chunk may hold (0: as many as memory allows).
   std::uint64_t max_chunk_points = 0;
 };
@@ -130,6 +132,7 @@ class PreparedJob {
   RunTiming run();
   CurveResult curves() const;          // after run(), for a mask job: the returned levels
   PieceResult pieces() const;          // after run(), for an IFS job
+  IndexedPieces indexed() const;       // after run(), for an IFS job prepared with indexed
   std::uint64_t device_bytes() const;  // what the job holds on the device
 
   class Impl;
@@ -161,6 +164,13 @@ class Refiner {
                      const RefineOptions& options = {});
   PieceResult refine(const IfsScheme& scheme, const PieceBatch& pieces,
                      const RefineOptions& options = {});
+
+  // The last level as an indexed mesh: per parent piece its p distinct new points, with the
+  // pieces as indices into them (fewer points than m*r per parent, e.g. 9 instead of 12 for the
+  // four maps with thirds). Levels >= 1. On Vulkan the scheme must fit the unrolled kernel
+  // (p*r <= 64 weights, m*r <= 64 slots); held whole (not streamed).
+  IndexedPieces refine_indexed(const IfsScheme& scheme, const PieceBatch& pieces,
+                               const RefineOptions& options = {});
 
   // Refines a job of any size with bounded memory: cut into chunks (windows of curves with a
   // halo, IFS subtrees) when it does not fit the device or options.memory_limit at once, each

@@ -43,6 +43,41 @@ std::vector<double> ifs_level(const IfsScheme& scheme, std::span<const double> c
   return out;
 }
 
+std::vector<double> ifs_rows(const IfsScheme& scheme, std::span<const double> coords, int dim) {
+  scheme.validate();
+  const std::size_t r = static_cast<std::size_t>(scheme.tuple_size);
+  const std::size_t d = static_cast<std::size_t>(dim);
+  const std::size_t p = static_cast<std::size_t>(scheme.row_count());
+  if (dim < 1 || coords.size() % (r * d) != 0)
+    throw InputError(std::to_string(coords.size()) +
+                     " coordinates, not a whole number of pieces of " + std::to_string(r) +
+                     " points in dimension " + std::to_string(dim));
+  const std::size_t pieces = coords.size() / (r * d);
+  std::vector<double> out(pieces * p * d, 0.0);
+  for (std::size_t t = 0; t < pieces; ++t) {
+    const double* parent = coords.data() + t * r * d;
+    for (std::size_t q = 0; q < p; ++q)
+      for (std::size_t c = 0; c < d; ++c) {
+        double sum = 0.0;
+        for (std::size_t i = 0; i < r; ++i) sum += scheme.rows[q * r + i] * parent[i * d + c];
+        out[(t * p + q) * d + c] = sum;
+      }
+  }
+  return out;
+}
+
+IndexedPieces refine_indexed(const IfsScheme& scheme, const PieceBatch& input, int levels) {
+  if (levels < 1) throw InputError("an indexed mesh needs levels >= 1");
+  const PieceBatch parents = refine_pieces(scheme, input, levels - 1).back();
+  IndexedPieces mesh;
+  mesh.dim = input.dim;
+  mesh.tuple_size = scheme.tuple_size;
+  mesh.rows = scheme.row_count();
+  mesh.maps = scheme.maps;
+  mesh.coords = ifs_rows(scheme, parents.coords, input.dim);
+  return mesh;
+}
+
 std::vector<PieceBatch> refine_pieces(const IfsScheme& scheme, const PieceBatch& input, int levels,
                                       bool all_levels) {
   if (levels < 0) throw InputError("levels " + std::to_string(levels) + " must be >= 0");

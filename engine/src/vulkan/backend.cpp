@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "kernel_params.h"
+#include "subdiv/error.hpp"
 
 namespace subdiv::vk {
 
@@ -262,16 +263,22 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
 }
 
 // The unrolled IFS kernel's specialization: sizes, the stacked matrix and every child slot's row.
-Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme) {
+// With `rows_out` (an indexed mesh's last level), each parent stores its rows once, in order.
+Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, bool rows_out) {
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, plan.map_count).set(4, plan.row_count);
   spec.set(5, plan.group);
+  spec.set(6, rows_out ? plan.row_count : plan.map_count * plan.tuple_size);
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
     const auto id = static_cast<std::uint32_t>(100 + i);
     if (plan.scalar_bytes == 8)
       spec.set(id, scheme.rows[i]);
     else
       spec.set(id, static_cast<float>(scheme.rows[i]));
+  }
+  if (rows_out) {
+    for (int q = 0; q < plan.row_count; ++q) spec.set(static_cast<std::uint32_t>(200 + q), q);
+    return spec;
   }
   for (int j = 0; j < plan.map_count; ++j)
     for (int v = 0; v < plan.tuple_size; ++v)
@@ -285,8 +292,13 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   const bool unrolled = plan.group > 0;
   const Kernel& k =
       unrolled ? kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
-                        sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme))
+                        sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme, false))
                : kernel(variant("ifs_level", plan.scalar_bytes), 4, sizeof(gpu::IfsLevelParams));
+  // An indexed mesh's last level: the same kernel storing each parent's rows once.
+  const Kernel* rows_kernel =
+      plan.indexed ? &kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
+                             sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme, true))
+                   : nullptr;
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const auto r = static_cast<std::uint64_t>(plan.tuple_size);
@@ -298,9 +310,10 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   std::vector<std::size_t> points;
   for (int l = 0; l <= last; ++l) {
     const bool returned = l == last || all_levels;
-    points.push_back(buffers.add(plan.levels[l].device_pieces * r * dim * S, l == 0, returned));
+    const auto tuple = static_cast<std::uint64_t>(plan.levels[l].tuple);
+    points.push_back(buffers.add(plan.levels[l].device_pieces * tuple * dim * S, l == 0, returned));
     if (returned)
-      job->outputs_.push_back({points.back(), nullptr, plan.levels[l].pieces * r * dim});
+      job->outputs_.push_back({points.back(), nullptr, plan.levels[l].pieces * tuple * dim});
   }
   const std::size_t rows = unrolled ? 0 : buffers.add(scheme.rows.size() * S, true, false);
   const std::size_t slots = unrolled ? 0 : buffers.add(plan.slots.size() * 4, true, false);
@@ -319,15 +332,18 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
     std::vector<Dispatch> level;
+    const bool rows_out = plan.indexed && l == last;
+    const std::uint64_t outs = rows_out ? static_cast<std::uint64_t>(plan.row_count) : m * r;
     for (const IfsChunk& c : plan.levels[l].chunks) {
       Dispatch d;
       std::uint32_t in_base = 0, out_base = 0;
       d.bindings = {
           bind_elements(set, points[l - 1], c.parent_first * r * dim, c.parent_count * r * dim, S,
                         align, &in_base),
-          bind_elements(set, points[l], c.parent_first * m * r * dim, c.parent_count * m * r * dim,
-                        S, align, &out_base),
+          bind_elements(set, points[l], c.parent_first * outs * dim, c.parent_count * outs * dim, S,
+                        align, &out_base),
       };
+      if (rows_out) d.kernel = rows_kernel;
       if (unrolled) {
         gpu::IfsUnrolledParams p{};
         const auto group = static_cast<std::uint64_t>(plan.group);
@@ -361,6 +377,14 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   job->scalar_bytes_ = S;
   job->dim_ = plan.dim;
   job->tuple_size_ = plan.tuple_size;
+  if (plan.indexed) {
+    IndexedPieces mesh;
+    mesh.dim = plan.dim;
+    mesh.tuple_size = plan.tuple_size;
+    mesh.rows = plan.row_count;
+    mesh.maps = scheme.maps;
+    job->indexed_ = std::move(mesh);
+  }
   return job;
 }
 
@@ -410,6 +434,15 @@ PieceResult DeviceJob::pieces() const {
   PieceResult result;
   for (const Output& o : outputs_) load_pieces_into(o, result.levels.emplace_back());
   return result;
+}
+
+IndexedPieces DeviceJob::indexed() const {
+  if (!indexed_) throw InputError("indexed(): the job was not prepared as an indexed mesh");
+  IndexedPieces mesh = *indexed_;
+  PieceBatch rows;
+  load_pieces_into(outputs_.back(), rows);
+  mesh.coords = std::move(rows.coords);
+  return mesh;
 }
 
 void DeviceJob::last_curves(CurveBatch& out) const { load_curves_into(outputs_.back(), out); }

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "plan.hpp"
@@ -23,6 +24,8 @@ class DeviceJob {
   CurveResult curves() const;
   PieceResult pieces() const;
   // The last level into `out`, reusing its storage (a stream's chunks alternate two batches).
+  // The last level of a job prepared as an indexed mesh.
+  IndexedPieces indexed() const;
   void last_curves(CurveBatch& out) const;
   void last_pieces(PieceBatch& out) const;
 
@@ -46,6 +49,7 @@ class DeviceJob {
   int dim_ = 2;
   int tuple_size_ = 0;
   std::vector<std::uint8_t> closed_;
+  std::optional<IndexedPieces> indexed_;       // the mesh's shape, for an indexed IFS job
   std::shared_ptr<const MaskPlan> mask_plan_;  // keeps the layouts that outputs_ point into
 };
 
