@@ -119,6 +119,9 @@ std::vector<BenchCase> make_cases() {
                            "the four maps with thirds, 4 matrices (12 points per parent)"));
   cases.push_back(ifs_case("fourthirds-stacked-L11", "four_thirds", "stacked", -1, 11, 1, 1,
                            "the four maps with thirds, stacked (9 points per parent)"));
+  cases.push_back(ifs_case("fourthirds-indexed-L11", "four_thirds", "indexed", -1, 11, 1, 1,
+                           "the four maps with thirds, stacked, as an indexed mesh: the last "
+                           "level's 9 distinct points per parent, the pieces by index"));
   cases.push_back(ifs_case("bezier3-10k-L8", "bezier", "matrix", 3, 8, 10000, 625,
                            "cubic Bezier, 10,000 random pieces (--quick: 625)"));
 
@@ -203,7 +206,7 @@ MaskScheme mask_of(const BenchCase& c) {
 
 IfsScheme ifs_of(const BenchCase& c) {
   if (c.scheme == "sierpinski") return IfsScheme::sierpinski();
-  if (c.scheme == "four_thirds") return IfsScheme::four_thirds(c.form == "stacked");
+  if (c.scheme == "four_thirds") return IfsScheme::four_thirds(c.form != "matrix");
   if (c.scheme == "bezier") return IfsScheme::bezier(c.degree);
   throw InputError("bench case " + c.name + ": not an IFS scheme");
 }

@@ -29,7 +29,7 @@ struct BenchCase {
   std::string name;
   CaseKind kind = CaseKind::Mask;
   std::string scheme;  // "bspline", "four_point", "sierpinski", "four_thirds", "bezier"
-  std::string form;    // IFS: "matrix" or "stacked"; empty for masks
+  std::string form;    // IFS: "matrix", "stacked" or "indexed" (stacked, an indexed mesh out)
   int degree = -1;     // B-spline or Bezier degree; -1 when the scheme has none
   bool closed = false;
   int dim = 2;

@@ -447,6 +447,7 @@ void verify_then_time(Refiner& refiner, const BenchCase& c, const Scheme& scheme
   options.levels = c.levels;
   options.precision = c.precision;
   options.all_levels = false;
+  options.indexed = c.form == "indexed";
   PreparedJob job = refiner.prepare(scheme, input, options);
   r.device_bytes = job.device_bytes();
   job.run();
@@ -472,6 +473,21 @@ void run_mask_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, V
   });
 }
 
+// An indexed mesh's pieces, each vertex looked up by its index.
+PieceBatch pieces_of(const IndexedPieces& mesh) {
+  PieceBatch batch;
+  batch.dim = mesh.dim;
+  batch.tuple_size = mesh.tuple_size;
+  const auto d = static_cast<std::size_t>(mesh.dim);
+  batch.coords.reserve(mesh.piece_count() * static_cast<std::size_t>(mesh.tuple_size) * d);
+  for (std::size_t t = 0; t < mesh.piece_count(); ++t)
+    for (int v = 0; v < mesh.tuple_size; ++v) {
+      const double* point = mesh.coords.data() + mesh.vertex(t, v) * d;
+      batch.coords.insert(batch.coords.end(), point, point + d);
+    }
+  return batch;
+}
+
 void run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, VerifyMode mode,
                   CaseResult& r) {
   const IfsScheme scheme = ifs_of(c);
@@ -479,17 +495,24 @@ void run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, Ve
   const std::size_t scalar = c.precision == Precision::F64 ? 8 : 4;
   const auto m = static_cast<std::uint64_t>(scheme.map_count());
   const auto per_piece = static_cast<double>(scheme.tuple_size) * c.dim;
+  const bool indexed = c.form == "indexed";
   r.items = input.piece_count();
   std::uint64_t pieces = input.piece_count();
   for (int l = 1; l <= c.levels; ++l) {
-    r.bytes_moved += static_cast<double>(pieces) * (1.0 + static_cast<double>(m)) * per_piece *
-                     static_cast<double>(scalar);
+    // Read the parents, write their children (an indexed mesh's last level: p points each).
+    const double written = indexed && l == c.levels
+                               ? static_cast<double>(scheme.row_count()) * c.dim
+                               : static_cast<double>(m) * per_piece;
+    r.bytes_moved +=
+        static_cast<double>(pieces) * (per_piece + written) * static_cast<double>(scalar);
     pieces *= m;
   }
   r.pieces = pieces;
   r.points = pieces * static_cast<std::uint64_t>(scheme.tuple_size);
   verify_then_time(refiner, c, scheme, input, runs, r, [&](const PreparedJob& job) {
-    return verify_pieces(scheme, input, job.pieces().last(), c.levels, c.precision, mode);
+    // The mesh, its pieces spelt out through its indices, against the reference's pieces.
+    return verify_pieces(scheme, input, indexed ? pieces_of(job.indexed()) : job.pieces().last(),
+                         c.levels, c.precision, mode);
   });
 }
 

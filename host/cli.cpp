@@ -91,6 +91,10 @@ int run_cli(int argc, char** argv) {
                    "the most output points one chunk of a streamed output holds (default 2^20 "
                    "on CPU devices, 2^26 on GPUs; the memory limit may make chunks smaller)")
       ->check(CLI::Range(std::uint64_t{64}, std::uint64_t{1} << 40));
+  refine_app->add_flag("--indexed", refine.indexed,
+                       "fractals to PLY: an indexed mesh, each parent's distinct new points "
+                       "once and the pieces by index (9 points per parent instead of 12 for "
+                       "the four maps with thirds)");
   refine_app->add_flag("--quiet,-q", refine.quiet,
                        "no progress line on stderr (shown only on a terminal, for jobs over "
                        "about a second)");

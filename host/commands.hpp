@@ -42,6 +42,7 @@ struct RefineCommand {
   bool all_levels = false;
   bool dry_run = false;  // print the plan, run nothing, write nothing
   bool quiet = false;    // no progress line on stderr
+  bool indexed = false;  // IFS to PLY: an indexed mesh (each parent's distinct points once)
   // The most output points one chunk of a streamed job holds (see README, streaming); empty:
   // default_chunk_points() of the device.
   std::optional<std::uint64_t> chunk_points;

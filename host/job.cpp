@@ -90,6 +90,10 @@ JobResult run_job(Refiner& refiner, const Job& job, const RefineOptions& options
   });
 }
 
+IndexedPieces indexed_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
+  return with_label(job, [&] { return refiner.refine_indexed(job.ifs, job.pieces, options); });
+}
+
 StreamReport stream_job(Refiner& refiner, const Job& job, const RefineOptions& options,
                         ResultSink& sink) {
   return with_label(job, [&] {

@@ -150,19 +150,48 @@ PlyLayout ply_pieces_layout(std::uint64_t pieces, int tuple_size, int dim, bool 
   return layout;
 }
 
-void write_ply_piece_elements(PlyWriter& writer, std::uint64_t pieces, int tuple_size,
-                              bool bezier) {
+namespace {
+
+// The faces or edges of every piece, vertex v of piece t being vertex(t, v).
+template <typename Vertex>
+void write_elements(PlyWriter& writer, std::uint64_t pieces, int tuple_size, bool bezier,
+                    Vertex vertex) {
   const auto r = static_cast<std::uint64_t>(tuple_size);
   const bool triangles = r == 3 && !bezier;
   for (std::uint64_t t = 0; t < pieces; ++t) {
-    const std::uint64_t base = t * r;
     if (triangles) {
-      writer.write_face(base, base + 1, base + 2);
+      writer.write_face(vertex(t, 0), vertex(t, 1), vertex(t, 2));
     } else if (r >= 2) {
-      for (std::uint64_t v = 0; v + 1 < r; ++v) writer.write_edge(base + v, base + v + 1);
-      if (!bezier && r >= 3) writer.write_edge(base + r - 1, base);
+      for (std::uint64_t v = 0; v + 1 < r; ++v) writer.write_edge(vertex(t, v), vertex(t, v + 1));
+      if (!bezier && r >= 3) writer.write_edge(vertex(t, r - 1), vertex(t, 0));
     }
   }
+}
+
+}  // namespace
+
+void write_ply_piece_elements(PlyWriter& writer, std::uint64_t pieces, int tuple_size,
+                              bool bezier) {
+  const auto r = static_cast<std::uint64_t>(tuple_size);
+  write_elements(writer, pieces, tuple_size, bezier,
+                 [r](std::uint64_t t, std::uint64_t v) { return t * r + v; });
+}
+
+void write_ply_indexed(std::FILE* out, const IndexedPieces& mesh, Precision precision,
+                       const std::string& label, bool bezier) {
+  PlyLayout layout =
+      ply_pieces_layout(mesh.piece_count(), mesh.tuple_size, mesh.dim, bezier, precision);
+  layout.vertices = mesh.parent_count() * static_cast<std::uint64_t>(mesh.rows);
+  layout.comment = "subdiv indexed mesh: " + std::to_string(mesh.piece_count()) + " pieces of " +
+                   std::to_string(mesh.tuple_size) + " points over " + std::to_string(mesh.rows) +
+                   " points per parent, dim " + std::to_string(mesh.dim);
+  PlyWriter writer(out, layout, label);
+  writer.write_vertices(mesh.coords);
+  write_elements(writer, mesh.piece_count(), mesh.tuple_size, bezier,
+                 [&mesh](std::uint64_t t, std::uint64_t v) {
+                   return static_cast<std::uint64_t>(mesh.vertex(t, static_cast<int>(v)));
+                 });
+  writer.finish();
 }
 
 std::uint64_t ply_curve_edge_count(const CurveBatch& batch) {

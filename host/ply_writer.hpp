@@ -79,5 +79,9 @@ std::uint64_t ply_piece_edge_count(const PieceBatch& batch, bool bezier);
 
 void write_ply_pieces(std::FILE* out, const PieceBatch& batch, Precision precision,
                       const std::string& label = "output", bool bezier = false);
+// An indexed mesh: each parent's distinct points as vertices, once; the pieces' faces or edges
+// index them (so shared points are shared vertices).
+void write_ply_indexed(std::FILE* out, const IndexedPieces& mesh, Precision precision,
+                       const std::string& label = "output", bool bezier = false);
 
 }  // namespace subdiv::host

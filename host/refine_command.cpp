@@ -6,6 +6,7 @@
 #include "number_format.hpp"
 #include "output_file.hpp"
 #include "output_format.hpp"
+#include "ply_writer.hpp"
 #include "progress.hpp"
 #include "result_writer.hpp"
 #include "sizes.hpp"
@@ -110,11 +111,18 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   if (command.all_levels && format != Format::Csv)
     throw InputError(std::string("--all-levels: only CSV output holds every level, not ") +
                      format_name(format));
+  if (command.indexed) {
+    if (job.family != Family::Pieces)
+      throw InputError("--indexed: an indexed mesh is for fractals and Bezier pieces, not curves");
+    if (format != Format::Ply)
+      throw InputError(std::string("--indexed: writes PLY meshes only, not ") +
+                       format_name(format));
+  }
   const EngineSettings& engine = command.engine;
   const MemoryLimit limit = resolve_memory_limit(engine.memory_limit);
   // SVG, OBJ and --all-levels hold the whole result; the other formats stream it within the
   // memory limit, and the engine says up front when a job cannot fit even in chunks.
-  const bool streamed = !command.all_levels && streams(format);
+  const bool streamed = !command.all_levels && !command.indexed && streams(format);
   if (!streamed)
     check_size(job, engine.precision, engine.backend, command.all_levels, limit.bytes,
                limit.source);
@@ -131,7 +139,8 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
     // A job written whole is planned whole (all_levels plans it so; the device holds every
     // level either way).
     RefineOptions planned = options;
-    planned.all_levels = planned.all_levels || !streamed;
+    planned.all_levels = planned.all_levels || (!streamed && !command.indexed);
+    planned.indexed = command.indexed;
     print_plan(out, refiner, job, planned, format, engine);
     check_validation(refiner);
     return 0;
@@ -152,6 +161,9 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
     stream_job(refiner, job, options, sink);
     writer->finish();
     progress.finish();
+  } else if (command.indexed) {
+    write_ply_indexed(output.stream(0), indexed_job(refiner, job, options), numbers.precision,
+                      output.label(0), job.bezier);
   } else {
     write_result(output, format, job, run_job(refiner, job, options), numbers, command.all_levels);
   }

@@ -840,6 +840,37 @@ TEST(Formats, FailedRenameRemovesTheCompanions) {
 }
 
 // --dry-run prints the plan (per level the points, bytes and dispatches) and writes nothing.
+// --indexed writes each parent's distinct points once; its faces pick the same points, bit
+// for bit, as the plain PLY's.
+TEST(Refine, IndexedMeshPly) {
+  const fs::path dir = temp_dir();
+  write_file(dir / "ft.json",
+             R"({"scheme": {"type": "ifs", "preset": "four-thirds"}, "levels": 4,
+                 "pieces": [[[0,0],[1,0],[0.5,0.8]]]})");
+  ASSERT_EQ(run_cli({"refine", "ft.json", "-o", "plain.ply"}, dir).exit_code, 0);
+  const CliResult r = run_cli({"refine", "ft.json", "-o", "mesh.ply", "--indexed"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string plain = read_file(dir / "plain.ply"), mesh = read_file(dir / "mesh.ply");
+  const auto body = [](const std::string& ply) {
+    return ply.substr(ply.find("end_header\n") + 11);
+  };
+  EXPECT_NE(mesh.find("element vertex 576\n"), std::string::npos);   // 64 parents x 9
+  EXPECT_NE(plain.find("element vertex 768\n"), std::string::npos);  // 256 pieces x 3
+  const std::string pb = body(plain), mb = body(mesh);
+  const std::size_t vertex_bytes = 12, face_bytes = 13;  // x y z floats; uchar + 3 ints
+  for (std::size_t f = 0; f < 256; ++f)
+    for (std::size_t v = 0; v < 3; ++v) {
+      std::int32_t index = 0;
+      std::memcpy(&index, mb.data() + 576 * vertex_bytes + f * face_bytes + 1 + 4 * v, 4);
+      ASSERT_LT(index, 576);
+      EXPECT_EQ(mb.substr(static_cast<std::size_t>(index) * vertex_bytes, vertex_bytes),
+                pb.substr((3 * f + v) * vertex_bytes, vertex_bytes))
+          << "face " << f << " vertex " << v;
+    }
+  EXPECT_EQ(run_cli({"refine", "ft.json", "-o", "x.npy", "--indexed"}, dir).err,
+            "subdiv: error: --indexed: writes PLY meshes only, not npy\n");
+}
+
 TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
   const fs::path dir = temp_dir();
   write_file(dir / "spec.json", curve_spec(kCubic, "[[0],[10],[20],[30],[40]]", false, 2));

@@ -736,6 +736,37 @@ TEST(Ply, CurvesAsVerticesAndEdges) {
   EXPECT_TRUE(body.done());
 }
 
+TEST(Ply, IndexedMeshSharesItsVertices) {
+  // Two parents of the four maps with thirds: 9 points each, 8 triangles over them.
+  IndexedPieces mesh;
+  mesh.dim = 2;
+  mesh.tuple_size = 3;
+  mesh.rows = 9;
+  mesh.maps = IfsScheme::four_thirds(true).maps;
+  for (int i = 0; i < 18; ++i) mesh.coords.insert(mesh.coords.end(), {1.0 * i, -0.5 * i});
+  const fs::path path = temp_dir() / "m.ply";
+  write_with(path, [&](std::FILE* f) { write_ply_indexed(f, mesh, Precision::F32, "m.ply"); });
+  const Ply ply = parse_ply(read_file(path));
+  EXPECT_EQ(ply.header,
+            (std::vector<std::string>{
+                "ply", "format binary_little_endian 1.0",
+                "comment subdiv indexed mesh: 8 pieces of 3 points over 9 points per parent, dim 2",
+                "element vertex 18", "property float x", "property float y", "property float z",
+                "element face 8", "property list uchar int vertex_indices"}));
+  BodyReader body(ply.body);
+  for (int i = 0; i < 18; ++i) {
+    EXPECT_EQ(body.next<float>(), 1.0f * i);
+    EXPECT_EQ(body.next<float>(), -0.5f * i);
+    EXPECT_EQ(body.next<float>(), 0.0f);
+  }
+  for (int parent = 0; parent < 2; ++parent)
+    for (const auto& map : mesh.maps) {
+      EXPECT_EQ(body.next<std::uint8_t>(), 3);
+      for (int v : map) EXPECT_EQ(body.next<std::int32_t>(), parent * 9 + v);
+    }
+  EXPECT_TRUE(body.done());
+}
+
 TEST(Ply, TrianglesAsFacesWithW) {
   std::mt19937_64 rng(subdiv::test::fresh_seed());
   const PieceBatch pieces = subdiv::test::random_pieces(rng, 4, 3, 5);

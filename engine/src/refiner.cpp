@@ -361,19 +361,21 @@ class Refiner::Impl {
     const std::uint64_t scalar = precision == Precision::F32 ? 4 : 8;
     std::optional<PieceStreamPlan> stream_plan;
     StreamPeak peak;
-    if (!options.all_levels) {
+    if (!options.all_levels && !options.indexed) {  // an indexed mesh is held whole
       const auto backend = piece_backend(scheme, options);
       const StreamMemory memory = stream_memory(options, 0);
       stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
       peak = stream_peak(*stream_plan, pieces, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
-      const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, precision, limits(options));
+      const IfsPlan plan =
+          plan_ifs(scheme, pieces, options.levels, precision, limits(options), options.indexed);
       JobSummary summary = summary_base(plan.device_bytes);
       for (const IfsLevelPlan& lp : plan.levels)
-        summary.levels.push_back({lp.pieces * r, lp.pieces,
-                                  lp.device_pieces * r * plan.dim * plan.scalar_bytes,
-                                  lp.chunks.size(), 1});
+        summary.levels.push_back(
+            {lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
+             lp.device_pieces * static_cast<std::uint64_t>(lp.tuple) * plan.dim * plan.scalar_bytes,
+             lp.chunks.size(), 1});
       summary.chunk_points = plan.levels.back().pieces * r;
       summary.stream_peak_bytes = peak.total;
       return for_backend(summary, dim);
