@@ -53,7 +53,7 @@ struct IfsLevelParams {
 
 // Limits of the unrolled IFS kernel (ifs_unrolled.comp): weights (ROWS*R) and slots (M*R) are
 // specialization constants, of which the shader declares this many.
-#define SUBDIV_IFS_MAX_UNROLLED_WEIGHTS 64
+#define SUBDIV_IFS_MAX_UNROLLED_WEIGHTS 128
 #define SUBDIV_IFS_MAX_UNROLLED_SLOTS 64
 
 // One dispatch of the unrolled IFS kernel over groups of parents.

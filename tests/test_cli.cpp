@@ -841,14 +841,18 @@ TEST(Formats, FailedRenameRemovesTheCompanions) {
 
 // --dry-run prints the plan (per level the points, bytes and dispatches) and writes nothing.
 // --indexed writes each parent's distinct points once; its faces pick the same points, bit
-// for bit, as the plain PLY's.
+// for bit, as the plain PLY's, both made level by level (fused, the last two levels' points are
+// shared per grandparent: fewer still, tested in test_gpu_ifs).
 TEST(Refine, IndexedMeshPly) {
   const fs::path dir = temp_dir();
   write_file(dir / "ft.json",
              R"({"scheme": {"type": "ifs", "preset": "four-thirds"}, "levels": 4,
                  "pieces": [[[0,0],[1,0],[0.5,0.8]]]})");
-  ASSERT_EQ(run_cli({"refine", "ft.json", "-o", "plain.ply"}, dir).exit_code, 0);
-  const CliResult r = run_cli({"refine", "ft.json", "-o", "mesh.ply", "--indexed"}, dir);
+  // Level by level, as the mesh is made (fused pairs of levels round differently).
+  ASSERT_EQ(run_cli({"refine", "ft.json", "-o", "plain.ply"}, dir, {"SUBDIV_FUSE_IFS=0"}).exit_code,
+            0);
+  const CliResult r =
+      run_cli({"refine", "ft.json", "-o", "mesh.ply", "--indexed"}, dir, {"SUBDIV_FUSE_IFS=0"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string plain = read_file(dir / "plain.ply"), mesh = read_file(dir / "mesh.ply");
   const auto body = [](const std::string& ply) {

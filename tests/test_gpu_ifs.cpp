@@ -138,6 +138,8 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
       const PieceBatch input = random_pieces(rng, dim, scheme.tuple_size, 3, 0.5, 2.0);
       RefineOptions options;
       options.levels = 1 + static_cast<int>(rng() % 5);
+      // Level by level, as the mesh is made (fused pairs of levels round differently).
+      ScopedEnv unfused("SUBDIV_FUSE_IFS", "0");
       const PieceBatch pieces = gpu().refine(scheme, input, options).last();
       const IndexedPieces mesh = gpu().refine_indexed(scheme, input, options);
       ASSERT_EQ(mesh.rows, scheme.row_count());
@@ -156,6 +158,32 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
                 tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
       EXPECT_EQ(cpu.refine_indexed(scheme, input, options).coords, reference.coords);
     }
+  // Fused: the last level from two levels up, with the two-level scheme, on both backends.
+  {
+    const PieceBatch input = random_pieces(rng, 2, 3, 2, 0.0, 1.0);
+    RefineOptions options;
+    options.levels = 4;
+    const IfsScheme scheme = IfsScheme::four_thirds(true);
+    const IndexedPieces mesh = gpu().refine_indexed(scheme, input, options);
+    const IndexedPieces on_cpu = cpu.refine_indexed(scheme, input, options);
+    EXPECT_EQ(mesh.maps.size(), 16u);  // m^2
+    EXPECT_EQ(mesh.rows, scheme.two_levels().row_count());
+    EXPECT_LT(mesh.rows, 4 * 9);  // fewer points than the children's 9 each
+    EXPECT_EQ(mesh.maps, on_cpu.maps);
+    EXPECT_LE(max_abs_diff(mesh.coords, on_cpu.coords),
+              tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
+    const PieceBatch pieces = reference::refine_pieces(scheme, input, options.levels).back();
+    ASSERT_EQ(mesh.piece_count(), pieces.piece_count());
+    double worst = 0;
+    for (std::size_t t = 0; t < pieces.piece_count(); ++t)
+      for (int v = 0; v < 3; ++v)
+        for (std::size_t c = 0; c < 2; ++c)
+          worst = std::max(worst,
+                           std::abs(pieces.coords[(t * 3 + static_cast<std::size_t>(v)) * 2 + c] -
+                                    mesh.coords[mesh.vertex(t, v) * 2 + c]));
+    EXPECT_LE(worst,
+              tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
+  }
   // Split bindings and dispatches give the same mesh.
   {
     const PieceBatch input = random_pieces(rng, 2, 3, 5, 0.0, 1.0);
@@ -172,8 +200,17 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
   tri.coords = {0, 0, 1, 0, 0.5, 0.8};
   RefineOptions options;
   options.levels = 3;
+  {
+    ScopedEnv unfused("SUBDIV_FUSE_IFS", "0");
+    EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(true), tri, options).coords.size(),
+              16u * 9 * 2);
+  }
+  // Fused, the last level's points per piece of level 1: fewer still than 9 per parent.
+  const auto two_rows =
+      static_cast<std::size_t>(IfsScheme::four_thirds(true).two_levels().row_count());
   EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(true), tri, options).coords.size(),
-            16u * 9 * 2);
+            4u * two_rows * 2);
+  EXPECT_LT(4u * two_rows, 16u * 9);
 }
 
 TEST_F(GpuTest, IfsIndexedMeshRefusesWhatItCannotDo) {

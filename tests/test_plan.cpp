@@ -90,6 +90,30 @@ TEST(MaskPlan, RefusesWhatCannotFit) {
   EXPECT_THROW(plan_mask(MaskScheme::bspline(3), batch, 10, Precision::F32, limits), CapacityError);
 }
 
+TEST(IfsPlan, FusedPairsOfLevelsCountFromTheLast) {
+  PieceBatch tri;
+  tri.coords = {0, 0, 1, 0, 0.5, 0.8};
+  const IfsScheme scheme = IfsScheme::sierpinski();
+  const std::optional<IfsScheme> two = fusable_two_levels(scheme);
+  ASSERT_TRUE(two.has_value());
+  EXPECT_EQ(two->map_count(), 9);
+  EXPECT_EQ(two->row_count(), 15);  // a triangle cut twice: 15 distinct points
+  for (const int levels : {4, 5}) {
+    const IfsPlan plan = plan_ifs(scheme, tri, levels, Precision::F32, PlanLimits{}, false, &*two);
+    ASSERT_TRUE(plan.two_levels.has_value());
+    // 4 levels: (1, 2), (3, 4); 5 levels: 1 alone, then (2, 3), (4, 5).
+    for (int l = 1; l <= levels; ++l) {
+      const bool second = (levels - l) % 2 == 0 && l >= 2;
+      EXPECT_EQ(plan.levels[l].stored, (levels - l) % 2 == 0 || l == levels) << levels << ", " << l;
+      EXPECT_EQ(plan.levels[l].from, second ? l - 2 : l - 1) << levels << ", " << l;
+      EXPECT_EQ(plan.levels[l].chunks.empty(), !plan.levels[l].stored);
+    }
+    EXPECT_EQ(plan.levels.back().pieces, static_cast<std::uint64_t>(std::pow(3, levels)));
+  }
+  // Every level returned, or no two-level scheme: nothing fused.
+  EXPECT_FALSE(plan_ifs(scheme, tri, 4, Precision::F32, PlanLimits{}).two_levels.has_value());
+}
+
 TEST(IfsPlan, GroupsAndChunks) {
   PieceBatch pieces;
   pieces.coords = std::vector<double>(7 * 3 * 2, 0.0);  // 7 triangles in 2-D

@@ -346,8 +346,18 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   return plan;
 }
 
+std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme) {
+  if (const char* env = std::getenv("SUBDIV_FUSE_IFS"); env && std::string(env) == "0")
+    return std::nullopt;
+  const int m = scheme.map_count();
+  if (m * m * scheme.tuple_size > SUBDIV_IFS_MAX_UNROLLED_SLOTS) return std::nullopt;
+  IfsScheme two = scheme.two_levels();
+  if (two.row_count() * two.tuple_size > SUBDIV_IFS_MAX_UNROLLED_WEIGHTS) return std::nullopt;
+  return two;
+}
+
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits, bool indexed) {
+                 const PlanLimits& limits, bool indexed, const IfsScheme* two_levels) {
   IfsPlan plan;
   plan.dim = batch.dim;
   plan.tuple_size = scheme.tuple_size;
@@ -394,6 +404,15 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
       plan.group = lcm;
       plan.indexed = true;
     }
+    if (two_levels && small && levels >= 2) {
+      const int maps2 = two_levels->map_count(), rows2 = two_levels->row_count();
+      const int rows2_dim = rows2 * plan.dim;  // an indexed mesh's last step stores its rows
+      if (rows2 * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_WEIGHTS &&
+          maps2 * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_SLOTS &&
+          plan.group * maps2 * r_dim <= 256 &&
+          (!indexed || (plan.group * rows2_dim % 4 == 0 && plan.group * rows2_dim <= 256)))
+        plan.two_levels = *two_levels;
+    }
   }
   const std::uint64_t group = static_cast<std::uint64_t>(std::max(plan.group, 1));
   std::uint64_t pieces = batch.piece_count();
@@ -401,45 +420,61 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
   std::uint64_t bytes =
       round_up(plan.slots.size() * 4, 256) + round_up(scheme.rows.size() * plan.scalar_bytes, 256);
   for (int level = 0; level <= levels; ++level) {
-    // An indexed mesh's last level holds, per parent, its p distinct new points.
-    const bool rows_of_parents = plan.indexed && level == levels;
-    if (level > 0 && !rows_of_parents) {
+    IfsLevelPlan lp;
+    lp.from = level - 1;
+    // Fused pairs, counted from the last level: the first of each is never stored.
+    if (plan.two_levels && level >= 1 && level < levels && (levels - level) % 2 == 1)
+      lp.stored = false;
+    if (plan.two_levels && level >= 2 && (levels - level) % 2 == 0) lp.from = level - 2;
+    if (level > 0) {
       if (pieces > std::numeric_limits<std::uint64_t>::max() / (m * piece_bytes * 4))
         throw CapacityError("level " + std::to_string(level) + " would hold more than 2^64 bytes",
                             std::numeric_limits<std::uint64_t>::max());
       pieces *= m;
       device_pieces *= m;  // still whole groups
     }
-    const auto tuple = static_cast<std::uint64_t>(rows_of_parents ? plan.row_count : r);
-    check_level_capacity(level, device_pieces * tuple, plan.dim, plan.scalar_bytes, limits);
-    bytes += round_up(device_pieces * tuple * plan.dim * plan.scalar_bytes, 256);
-    IfsLevelPlan lp;
     lp.pieces = pieces;
     lp.device_pieces = device_pieces;
-    lp.tuple = static_cast<int>(tuple);
+    lp.tuple = static_cast<int>(r);
+    if (plan.indexed && level == levels) {
+      // An indexed mesh's last level: per piece of the level it is made from, the distinct
+      // new points of the scheme that makes it (the two-level scheme's when fused).
+      const IfsLevelPlan& from = plan.levels[static_cast<std::size_t>(lp.from)];
+      lp.pieces = from.pieces;
+      lp.device_pieces = from.device_pieces;
+      lp.tuple = level - lp.from == 2 ? plan.two_levels->row_count() : plan.row_count;
+    }
+    const auto tuple = static_cast<std::uint64_t>(lp.tuple);
+    if (lp.stored) {
+      check_level_capacity(level, lp.device_pieces * tuple, plan.dim, plan.scalar_bytes, limits);
+      bytes += round_up(lp.device_pieces * tuple * plan.dim * plan.scalar_bytes, 256);
+    }
     plan.levels.push_back(lp);
   }
   plan.device_bytes = bytes;
   check_total(bytes, limits);
 
-  const std::uint64_t outs =
-      std::max<std::uint64_t>(m * r, plan.indexed ? static_cast<std::uint64_t>(plan.row_count)
-                                                  : 0);  // points a parent stores
-  const std::uint64_t per_binding =
-      points_per_binding(limits, outs * static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes);
   // Invocations: one per group of parents (unrolled), or one per row of a parent (generic).
   const std::uint64_t per_dispatch =
       plan.group > 0 ? std::uint64_t{limits.max_groups} * limits.local_size * group
                      : std::uint64_t{limits.max_groups} * limits.local_size /
                            static_cast<std::uint64_t>(plan.row_count);
-  const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
-  if (cap < 1)
-    throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
   for (int level = 1; level <= levels; ++level) {
-    const std::uint64_t parents =
-        plan.group > 0 ? plan.levels[level - 1].device_pieces : plan.levels[level - 1].pieces;
+    IfsLevelPlan& lp = plan.levels[level];
+    if (!lp.stored) continue;
+    const IfsLevelPlan& in = plan.levels[lp.from];
+    // The points a parent stores: its children's (grandchildren's when fused), or its rows.
+    const std::uint64_t maps = level - lp.from == 2 ? m * m : m;
+    const std::uint64_t outs =
+        level == levels && plan.indexed ? static_cast<std::uint64_t>(lp.tuple) : maps * r;
+    const std::uint64_t per_binding =
+        points_per_binding(limits, outs * static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes);
+    const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
+    if (cap < 1)
+      throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
+    const std::uint64_t parents = plan.group > 0 ? in.device_pieces : in.pieces;
     for (std::uint64_t first = 0; first < parents; first += cap)
-      plan.levels[level].chunks.push_back({first, std::min(cap, parents - first)});
+      lp.chunks.push_back({first, std::min(cap, parents - first)});
   }
   return plan;
 }

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -113,8 +114,12 @@ struct IfsChunk {
 struct IfsLevelPlan {
   std::uint64_t pieces = 0;         // logical pieces (the result: the first `pieces` of the buffer)
   std::uint64_t device_pieces = 0;  // pieces the level buffer holds: whole groups
-  int tuple = 0;  // points per piece in the buffer: r, or p for an indexed mesh's last level,
-                  // whose "pieces" are the parents (their p distinct new points each)
+  int tuple = 0;       // points per piece in the buffer: r, or for an indexed mesh's last level,
+                       // whose "pieces" are those of the level it is made from, their distinct new
+                       // points (p, or the two-level scheme's when fused)
+  int from = -1;       // the level it is made from: the one before, or two before when fused
+  bool stored = true;  // false: the first of a fused pair, never held (the next is made
+                       // from the level before it in one dispatch)
   std::vector<IfsChunk> chunks;  // parents of the previous level, in whole groups
 };
 
@@ -131,14 +136,25 @@ struct IfsPlan {
   std::vector<std::uint32_t> slots;  // row q's child slots: slots[slots[q] .. slots[q+1]-1]
   std::uint64_t device_bytes = 0;
   bool indexed = false;  // the last level is an indexed mesh (see IndexedPieces)
+  // Level fusion: pairs of levels counted from the last (L-1 and L, L-3 and L-2, ...) are made
+  // in one dispatch by the two-level scheme (IfsScheme::two_levels), so the level between is
+  // never written or read; chunks of a stream pair the same levels when they cover an even
+  // number of them (plan_piece_stream sees to it).
+  std::optional<IfsScheme> two_levels;
 };
 
 // Both throw InputError for a batch the scheme cannot refine (an open curve too short) and
 // CapacityError, with the bytes needed, for a job beyond the limits.
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
                    Precision precision, const PlanLimits& limits);
+// The scheme's two-level scheme when it could fit the unrolled kernel (m^2 r slots at most),
+// for plan_ifs to fuse pairs of levels; SUBDIV_FUSE_IFS=0 turns fusion off (for comparisons).
+std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme);
+// With `two_levels` (the scheme's IfsScheme::two_levels()), levels are fused in pairs where
+// both schemes fit the unrolled kernel.
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits, bool indexed = false);
+                 const PlanLimits& limits, bool indexed = false,
+                 const IfsScheme* two_levels = nullptr);
 
 // "1.5 GiB", "12.0 MiB", "512 B".
 std::string format_bytes(std::uint64_t bytes);

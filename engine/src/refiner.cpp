@@ -276,8 +276,8 @@ class Refiner::Impl {
     check(scheme, pieces, options);
     need_vulkan();
     check_precision(options.precision);
-    const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, options.precision,
-                                  device_limits(*vulkan_, options), options.indexed);
+    const IfsPlan plan = plan_pieces(scheme, pieces, options.levels, options.precision,
+                                     device_limits(*vulkan_, options), options);
     auto impl = std::make_unique<PreparedJob::Impl>();
     impl->job = vulkan_->prepare(plan, scheme, pieces, options.all_levels);
     impl->device_bytes = plan.device_bytes;
@@ -289,8 +289,23 @@ class Refiner::Impl {
     options.indexed = true;
     check(scheme, pieces, options);
     if (!vulkan_) {
-      plan_ifs(scheme, pieces, options.levels, Precision::F64, host_limits(options), true);
-      return reference::refine_indexed(scheme, pieces, options.levels);
+      // The same mesh as on Vulkan: its last level made by the two-level scheme when the
+      // plan fuses it there (rows of the level two up), computed by the reference.
+      const std::optional<IfsScheme> two =
+          options.levels >= 2 ? fusable_two_levels(scheme) : std::nullopt;
+      const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, Precision::F64,
+                                    host_limits(options), true, two ? &*two : nullptr);
+      if (options.levels - plan.levels.back().from == 1)
+        return reference::refine_indexed(scheme, pieces, options.levels);
+      IndexedPieces mesh;
+      mesh.dim = pieces.dim;
+      mesh.tuple_size = scheme.tuple_size;
+      mesh.rows = two->row_count();
+      mesh.maps = two->maps;
+      mesh.coords = reference::ifs_rows(
+          *two, reference::refine_pieces(scheme, pieces, options.levels - 2).back().coords,
+          pieces.dim);
+      return mesh;
     }
     PreparedJob job = prepare(scheme, pieces, options);
     last_timing_ = job.run();
@@ -369,13 +384,15 @@ class Refiner::Impl {
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
       const IfsPlan plan =
-          plan_ifs(scheme, pieces, options.levels, precision, limits(options), options.indexed);
+          plan_pieces(scheme, pieces, options.levels, precision, limits(options), options);
       JobSummary summary = summary_base(plan.device_bytes);
       for (const IfsLevelPlan& lp : plan.levels)
-        summary.levels.push_back(
-            {lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
-             lp.device_pieces * static_cast<std::uint64_t>(lp.tuple) * plan.dim * plan.scalar_bytes,
-             lp.chunks.size(), 1});
+        summary.levels.push_back({lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
+                                  lp.stored
+                                      ? lp.device_pieces * static_cast<std::uint64_t>(lp.tuple) *
+                                            plan.dim * plan.scalar_bytes
+                                      : 0,
+                                  lp.chunks.size(), 1});
       summary.chunk_points = plan.levels.back().pieces * r;
       summary.stream_peak_bytes = peak.total;
       return for_backend(summary, dim);
@@ -448,6 +465,17 @@ class Refiner::Impl {
     return bytes >= 4e18 ? ~std::uint64_t{0} >> 2 : static_cast<std::uint64_t>(bytes);
   }
 
+  // An IFS job's plan on this backend: on Vulkan, pairs of levels fused where the two-level
+  // scheme fits the unrolled kernel (not when every level is returned: each must exist).
+  IfsPlan plan_pieces(const IfsScheme& scheme, const PieceBatch& batch, int levels,
+                      Precision precision, const PlanLimits& limits,
+                      const RefineOptions& options) const {
+    std::optional<IfsScheme> two;
+    if (vulkan_ && !options.all_levels && levels >= 2) two = fusable_two_levels(scheme);
+    return plan_ifs(scheme, batch, levels, precision, limits, options.indexed,
+                    two ? &*two : nullptr);
+  }
+
   PlanLimits chunk_limits(const RefineOptions& options, std::uint64_t may_hold) const {
     PlanLimits limits = this->limits(options);
     limits.memory = std::min(limits.memory, may_hold);
@@ -490,7 +518,7 @@ class Refiner::Impl {
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
     backend.measure = [this, &scheme, options, precision](const PieceBatch& batch, int levels,
                                                           std::uint64_t may_hold) {
-      return plan_ifs(scheme, batch, levels, precision, chunk_limits(options, may_hold))
+      return plan_pieces(scheme, batch, levels, precision, chunk_limits(options, may_hold), options)
           .device_bytes;
     };
     if (!vulkan_) {
@@ -501,8 +529,8 @@ class Refiner::Impl {
     }
     backend.refine = [this, &scheme, options](const PieceBatch& batch, int levels,
                                               PieceBatch& out) {
-      const IfsPlan plan =
-          plan_ifs(scheme, batch, levels, options.precision, device_limits(*vulkan_, options));
+      const IfsPlan plan = plan_pieces(scheme, batch, levels, options.precision,
+                                       device_limits(*vulkan_, options), options);
       std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
       job->run();
       job->last_pieces(out);

@@ -279,4 +279,37 @@ std::vector<double> IfsScheme::matrix(int map) const {
   return result;
 }
 
+IfsScheme IfsScheme::two_levels() const {
+  const int r = tuple_size, m = map_count();
+  IfsScheme twice;
+  twice.tuple_size = r;
+  twice.name = name + " (two levels)";
+  // Row v of M_b M_a is sum_k M_b[v][k] * M_a[k][.]: grandchild b of child a of a piece.
+  std::vector<std::vector<double>> matrices;
+  for (int a = 0; a < m; ++a) matrices.push_back(matrix(a));
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) {
+      std::vector<int> map;
+      for (int v = 0; v < r; ++v) {
+        std::vector<double> row(static_cast<std::size_t>(r), 0.0);
+        for (int k = 0; k < r; ++k)
+          for (int i = 0; i < r; ++i)
+            row[static_cast<std::size_t>(i)] +=
+                matrices[static_cast<std::size_t>(b)][static_cast<std::size_t>(v * r + k)] *
+                matrices[static_cast<std::size_t>(a)][static_cast<std::size_t>(k * r + i)];
+        // The same row (bit for bit) is one distinct point, computed once.
+        int found = -1;
+        for (int q = 0; q * r < static_cast<int>(twice.rows.size()) && found < 0; ++q)
+          if (std::equal(row.begin(), row.end(), twice.rows.begin() + q * r)) found = q;
+        if (found < 0) {
+          found = static_cast<int>(twice.rows.size()) / r;
+          twice.rows.insert(twice.rows.end(), row.begin(), row.end());
+        }
+        map.push_back(found);
+      }
+      twice.maps.push_back(std::move(map));
+    }
+  return twice;
+}
+
 }  // namespace subdiv

@@ -165,7 +165,13 @@ PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
   PieceStreamPlan plan;
   // The smallest split level whose subtrees fit a chunk: m^(levels - e) <= chunk_pieces.
   std::uint64_t subtree = 1;
-  const int below = levels_below_split(levels, m, chunk_pieces, subtree);
+  int below = levels_below_split(levels, m, chunk_pieces, subtree);
+  // An even number of levels below the split (or none above it), so that chunks fuse the same
+  // pairs of levels as the whole job (IfsPlan::two_levels pairs them from the last).
+  if (below < levels && below % 2 == 1) {
+    --below;
+    subtree /= m;
+  }
   plan.split_level = levels - below;
   plan.split_pieces = roots;
   for (int l = 0; l < plan.split_level; ++l) {

@@ -65,7 +65,8 @@ struct PieceStreamPlan {
 };
 
 // Plans chunks of at most `chunk_pieces` output pieces for `roots` pieces under `maps` maps
-// refined `levels` times.
+// refined `levels` times. When split, an even number of levels lies below the split level, so
+// that a chunk's fused pairs of levels are the whole job's.
 PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
                                   std::uint64_t chunk_pieces);
 

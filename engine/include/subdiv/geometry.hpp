@@ -38,10 +38,13 @@ struct PieceBatch {
   std::span<const double> piece(std::size_t t) const;
 };
 
-// The last level of an IFS job as an indexed mesh: for each parent piece of the level before,
-// the p distinct new points of the stacked form (its rows), once; the level's piece t*m + j is
-// parent t's rows maps[j][0..r-1] (the same pattern for every parent). Point q of parent t has
-// coords[(t*p + q)*dim .. +dim-1].
+// The last level of an IFS job as an indexed mesh: for each piece of an earlier level (the
+// "parents"), the distinct new points that make its descendants in the last level, once; the
+// level's piece t*m' + j is parent t's points maps[j][0..r-1] (the same pattern for every
+// parent). Point q of parent t has coords[(t*rows + q)*dim .. +dim-1]. The parents are the level
+// before, with the scheme's own rows and maps (m' = m, rows = p); or, where the last two levels
+// are fused (see IfsScheme::two_levels), the level two up, with the two-level scheme's (m' =
+// m^2): fewer points still.
 struct IndexedPieces {
   int dim = 2;
   int tuple_size = 3;                  // r

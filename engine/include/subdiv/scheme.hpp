@@ -56,6 +56,10 @@ struct IfsScheme {
   void validate() const;
   // The r x r matrix of map j, row-major (rows[maps[j][v]] for v = 0..r-1).
   std::vector<double> matrix(int map) const;
+  // Two levels as one: the m^2 maps M_b M_a in the order of the grandchildren (child a*m + b),
+  // each distinct row once (bit-equal rows in double are merged). One level of it equals two
+  // of this scheme up to rounding.
+  IfsScheme two_levels() const;
 };
 
 }  // namespace subdiv

@@ -264,11 +264,13 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
 
 // The unrolled IFS kernel's specialization: sizes, the stacked matrix and every child slot's row.
 // With `rows_out` (an indexed mesh's last level), each parent stores its rows once, in order.
+// `scheme` is the plan's scheme or its two-level scheme (a fused pair of levels).
 Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, bool rows_out) {
+  const int maps = scheme.map_count(), rows = scheme.row_count();
   Specialization spec;
-  spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, plan.map_count).set(4, plan.row_count);
+  spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
   spec.set(5, plan.group);
-  spec.set(6, rows_out ? plan.row_count : plan.map_count * plan.tuple_size);
+  spec.set(6, rows_out ? rows : maps * plan.tuple_size);
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
     const auto id = static_cast<std::uint32_t>(100 + i);
     if (plan.scalar_bytes == 8)
@@ -277,12 +279,12 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
       spec.set(id, static_cast<float>(scheme.rows[i]));
   }
   if (rows_out) {
-    for (int q = 0; q < plan.row_count; ++q) spec.set(static_cast<std::uint32_t>(200 + q), q);
+    for (int q = 0; q < rows; ++q) spec.set(static_cast<std::uint32_t>(300 + q), q);
     return spec;
   }
-  for (int j = 0; j < plan.map_count; ++j)
+  for (int j = 0; j < maps; ++j)
     for (int v = 0; v < plan.tuple_size; ++v)
-      spec.set(static_cast<std::uint32_t>(200 + j * plan.tuple_size + v), scheme.maps[j][v]);
+      spec.set(static_cast<std::uint32_t>(300 + j * plan.tuple_size + v), scheme.maps[j][v]);
   return spec;
 }
 
@@ -294,11 +296,21 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
       unrolled ? kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
                         sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme, false))
                : kernel(variant("ifs_level", plan.scalar_bytes), 4, sizeof(gpu::IfsLevelParams));
-  // An indexed mesh's last level: the same kernel storing each parent's rows once.
-  const Kernel* rows_kernel =
-      plan.indexed ? &kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
-                             sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme, true))
-                   : nullptr;
+  // An indexed mesh's last level: the same kernel storing each parent's rows once (of the
+  // two-level scheme when that level is made by a fused pair).
+  const int last_level = static_cast<int>(plan.levels.size()) - 1;
+  const bool last_pair = last_level - plan.levels.back().from == 2;
+  const IfsScheme& last_scheme = last_pair ? *plan.two_levels : scheme;
+  const Kernel* rows_kernel = plan.indexed ? &kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
+                                                     sizeof(gpu::IfsUnrolledParams),
+                                                     ifs_specialization(plan, last_scheme, true))
+                                           : nullptr;
+  // Fused pairs of levels: the same kernel specialised with the two-level scheme.
+  const Kernel* pair_kernel =
+      plan.two_levels
+          ? &kernel(variant("ifs_unrolled", plan.scalar_bytes), 2, sizeof(gpu::IfsUnrolledParams),
+                    ifs_specialization(plan, *plan.two_levels, false))
+          : nullptr;
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const auto r = static_cast<std::uint64_t>(plan.tuple_size);
@@ -307,13 +319,14 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
 
   std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim, reuse_ ? &pool_ : nullptr));
   StagedBuffers& buffers = job->buffers_;
-  std::vector<std::size_t> points;
+  std::vector<std::size_t> points(plan.levels.size(), SIZE_MAX);  // none for unstored levels
   for (int l = 0; l <= last; ++l) {
+    if (!plan.levels[l].stored) continue;
     const bool returned = l == last || all_levels;
     const auto tuple = static_cast<std::uint64_t>(plan.levels[l].tuple);
-    points.push_back(buffers.add(plan.levels[l].device_pieces * tuple * dim * S, l == 0, returned));
+    points[l] = buffers.add(plan.levels[l].device_pieces * tuple * dim * S, l == 0, returned);
     if (returned)
-      job->outputs_.push_back({points.back(), nullptr, plan.levels[l].pieces * tuple * dim});
+      job->outputs_.push_back({points[l], nullptr, plan.levels[l].pieces * tuple * dim});
   }
   const std::size_t rows = unrolled ? 0 : buffers.add(scheme.rows.size() * S, true, false);
   const std::size_t slots = unrolled ? 0 : buffers.add(plan.slots.size() * 4, true, false);
@@ -331,19 +344,23 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   std::uint32_t unused = 0;
   Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
+    const IfsLevelPlan& lp = plan.levels[l];
+    if (!lp.stored) continue;  // made with the next level, by a fused pair's dispatch
     std::vector<Dispatch> level;
     const bool rows_out = plan.indexed && l == last;
-    const std::uint64_t outs = rows_out ? static_cast<std::uint64_t>(plan.row_count) : m * r;
-    for (const IfsChunk& c : plan.levels[l].chunks) {
+    const bool pair = l - lp.from == 2;
+    const std::uint64_t outs =
+        rows_out ? static_cast<std::uint64_t>(lp.tuple) : (pair ? m * m : m) * r;
+    for (const IfsChunk& c : lp.chunks) {
       Dispatch d;
       std::uint32_t in_base = 0, out_base = 0;
       d.bindings = {
-          bind_elements(set, points[l - 1], c.parent_first * r * dim, c.parent_count * r * dim, S,
+          bind_elements(set, points[lp.from], c.parent_first * r * dim, c.parent_count * r * dim, S,
                         align, &in_base),
           bind_elements(set, points[l], c.parent_first * outs * dim, c.parent_count * outs * dim, S,
                         align, &out_base),
       };
-      if (rows_out) d.kernel = rows_kernel;
+      d.kernel = rows_out ? rows_kernel : pair ? pair_kernel : nullptr;
       if (unrolled) {
         gpu::IfsUnrolledParams p{};
         const auto group = static_cast<std::uint64_t>(plan.group);
@@ -381,8 +398,8 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
     IndexedPieces mesh;
     mesh.dim = plan.dim;
     mesh.tuple_size = plan.tuple_size;
-    mesh.rows = plan.row_count;
-    mesh.maps = scheme.maps;
+    mesh.rows = last_scheme.row_count();
+    mesh.maps = last_scheme.maps;
     job->indexed_ = std::move(mesh);
   }
   return job;
