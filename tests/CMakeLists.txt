@@ -30,6 +30,13 @@ foreach(name test_gpu_mask test_gpu_ifs)
   set_tests_properties(${name}.sync_validation PROPERTIES ENVIRONMENT SUBDIV_SYNC_VALIDATION=1)
 endforeach()
 
+# The IFS suites once more with every job's levels fused in pairs (on lavapipe only large or
+# prepared jobs fuse by default, so the random tests would rarely reach that kernel).
+foreach(name test_gpu_ifs test_gpu_stream)
+  add_test(NAME ${name}.fused COMMAND ${name})
+  set_tests_properties(${name}.fused PROPERTIES ENVIRONMENT SUBDIV_FUSE_IFS=1)
+endforeach()
+
 # find_package(subdiv) from an installed tree, building and running examples/api.
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
          -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)

@@ -113,9 +113,10 @@ TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
   const CliResult tiny = run_cli({"refine", "tiny.json", "-o", "tiny.npy"}, dir, env);
   ASSERT_EQ(tiny.exit_code, 0) << tiny.err;
   for (const long limit_mib : {24L, 64L}) {
-    const CliResult big = run_cli(
-        {"refine", "big.json", "-o", "big.npy", "--memory-limit", std::to_string(limit_mib) + "M"},
-        dir, env);
+    // Chunks as large as the limit allows, not the default 2^20 points.
+    const CliResult big = run_cli({"refine", "big.json", "-o", "big.npy", "--memory-limit",
+                                   std::to_string(limit_mib) + "M", "--chunk-points", kWhole},
+                                  dir, env);
     ASSERT_EQ(big.exit_code, 0) << big.err;
     ASSERT_GT(fs::file_size(dir / "big.npy"), 130'000'000u);
     const long over = big.peak_rss_kib - tiny.peak_rss_kib;

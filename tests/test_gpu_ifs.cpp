@@ -160,6 +160,7 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
     }
   // Fused: the last level from two levels up, with the two-level scheme, on both backends.
   {
+    ScopedEnv fused("SUBDIV_FUSE_IFS", "1");
     const PieceBatch input = random_pieces(rng, 2, 3, 2, 0.0, 1.0);
     RefineOptions options;
     options.levels = 4;
@@ -206,6 +207,7 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
               16u * 9 * 2);
   }
   // Fused, the last level's points per piece of level 1: fewer still than 9 per parent.
+  ScopedEnv fused("SUBDIV_FUSE_IFS", "1");
   const auto two_rows =
       static_cast<std::size_t>(IfsScheme::four_thirds(true).two_levels().row_count());
   EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(true), tri, options).coords.size(),

@@ -245,7 +245,7 @@ class Refiner::Impl {
     }
     std::optional<PreparedJob> job;
     try {
-      job.emplace(prepare(scheme, pieces, options));
+      job.emplace(prepare(scheme, pieces, options, false));
     } catch (const CapacityError&) {
       const std::uint64_t bytes = result_bytes(scheme, pieces, options);
       if (options.all_levels || bytes > host_memory(options)) throw;
@@ -264,20 +264,23 @@ class Refiner::Impl {
     check_stream(options);
     check(scheme, pieces, options);
     if (vulkan_) check_precision(options.precision);
-    const auto backend = piece_backend(scheme, options);
+    const auto backend =
+        piece_backend(scheme, options, fuse_levels(scheme, pieces, options, false));
     const StreamMemory memory = stream_memory(options, held);
     const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
     const MemoryReuse reuse(vulkan());
     return run_piece_stream(plan, pieces, options.levels, backend, sink);
   }
 
+  // `repeated`: set up to run many times (Refiner::prepare), so fusion pays for its compile.
   PreparedJob prepare(const IfsScheme& scheme, const PieceBatch& pieces,
-                      const RefineOptions& options) {
+                      const RefineOptions& options, bool repeated = true) {
     check(scheme, pieces, options);
     need_vulkan();
     check_precision(options.precision);
     const IfsPlan plan = plan_pieces(scheme, pieces, options.levels, options.precision,
-                                     device_limits(*vulkan_, options), options);
+                                     device_limits(*vulkan_, options), options,
+                                     fuse_levels(scheme, pieces, options, repeated));
     auto impl = std::make_unique<PreparedJob::Impl>();
     impl->job = vulkan_->prepare(plan, scheme, pieces, options.all_levels);
     impl->device_bytes = plan.device_bytes;
@@ -292,7 +295,9 @@ class Refiner::Impl {
       // The same mesh as on Vulkan: its last level made by the two-level scheme when the
       // plan fuses it there (rows of the level two up), computed by the reference.
       const std::optional<IfsScheme> two =
-          options.levels >= 2 ? fusable_two_levels(scheme) : std::nullopt;
+          options.levels >= 2 && fuse_levels(scheme, pieces, options, false)
+              ? fusable_two_levels(scheme)
+              : std::nullopt;
       const IfsPlan plan = plan_ifs(scheme, pieces, options.levels, Precision::F64,
                                     host_limits(options), true, two ? &*two : nullptr);
       if (options.levels - plan.levels.back().from == 1)
@@ -307,7 +312,7 @@ class Refiner::Impl {
           pieces.dim);
       return mesh;
     }
-    PreparedJob job = prepare(scheme, pieces, options);
+    PreparedJob job = prepare(scheme, pieces, options, false);
     last_timing_ = job.run();
     return job.indexed();
   }
@@ -377,14 +382,15 @@ class Refiner::Impl {
     std::optional<PieceStreamPlan> stream_plan;
     StreamPeak peak;
     if (!options.all_levels && !options.indexed) {  // an indexed mesh is held whole
-      const auto backend = piece_backend(scheme, options);
+      const auto backend =
+          piece_backend(scheme, options, fuse_levels(scheme, pieces, options, false));
       const StreamMemory memory = stream_memory(options, 0);
       stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
       peak = stream_peak(*stream_plan, pieces, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
-      const IfsPlan plan =
-          plan_pieces(scheme, pieces, options.levels, precision, limits(options), options);
+      const IfsPlan plan = plan_pieces(scheme, pieces, options.levels, precision, limits(options),
+                                       options, fuse_levels(scheme, pieces, options, false));
       JobSummary summary = summary_base(plan.device_bytes);
       for (const IfsLevelPlan& lp : plan.levels)
         summary.levels.push_back({lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
@@ -435,6 +441,10 @@ class Refiner::Impl {
   StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held) const {
     StreamMemory memory;
     memory.limit = options.memory_limit.value_or(~std::uint64_t{0} >> 2);
+    // A given limit keeps 1/8 of itself and 4 MiB (at most half of it) for the process's
+    // working memory beside the job's data; measured on lavapipe (tests/test_cli_stream.cpp).
+    if (options.memory_limit)
+      memory.reserve = std::min(memory.limit / 2, memory.limit / 8 + (std::uint64_t{4} << 20));
     memory.held = held;
     memory.scalar_bytes = vulkan_ && options.precision == Precision::F32 ? 4 : 8;
     memory.max_chunk_points = options.max_chunk_points;
@@ -468,12 +478,29 @@ class Refiner::Impl {
   // An IFS job's plan on this backend: on Vulkan, pairs of levels fused where the two-level
   // scheme fits the unrolled kernel (not when every level is returned: each must exist).
   IfsPlan plan_pieces(const IfsScheme& scheme, const PieceBatch& batch, int levels,
-                      Precision precision, const PlanLimits& limits,
-                      const RefineOptions& options) const {
+                      Precision precision, const PlanLimits& limits, const RefineOptions& options,
+                      bool fuse) const {
     std::optional<IfsScheme> two;
-    if (vulkan_ && !options.all_levels && levels >= 2) two = fusable_two_levels(scheme);
+    if (fuse && !options.all_levels && levels >= 2) two = fusable_two_levels(scheme);
     return plan_ifs(scheme, batch, levels, precision, limits, options.indexed,
                     two ? &*two : nullptr);
+  }
+
+  // Whether an IFS job fuses pairs of levels. The fused kernel computes m^2 children per
+  // parent: on lavapipe, which compiles every process's pipelines anew, it takes 0.4 to 2.5 s
+  // to compile, so there it pays only for jobs run many times (`repeated`: Refiner::prepare)
+  // or of at least 2^27 output points; GPUs compile fast and keep compiled pipelines in their
+  // cache. SUBDIV_FUSE_IFS=1 or 0 forces it on or off (the tests run both).
+  bool fuse_levels(const IfsScheme& scheme, const PieceBatch& pieces, const RefineOptions& options,
+                   bool repeated) const {
+    const char* env = std::getenv("SUBDIV_FUSE_IFS");
+    const std::string forced = env ? env : "";
+    if (forced == "0") return false;
+    if (forced == "1") return true;
+    if (!vulkan_) return false;
+    double points = static_cast<double>(pieces.piece_count()) * scheme.tuple_size;
+    for (int l = 0; l < options.levels; ++l) points *= scheme.map_count();
+    return repeated || vulkan_->device().type != "cpu" || points >= 134217728.0;
   }
 
   PlanLimits chunk_limits(const RefineOptions& options, std::uint64_t may_hold) const {
@@ -513,12 +540,16 @@ class Refiner::Impl {
     return backend;
   }
 
-  StreamBackend<PieceBatch> piece_backend(const IfsScheme& scheme, const RefineOptions& options) {
+  // `fuse`: the whole job's choice (fuse_levels), which every chunk takes, so that chunks pair
+  // the same levels.
+  StreamBackend<PieceBatch> piece_backend(const IfsScheme& scheme, const RefineOptions& options,
+                                          bool fuse) {
     StreamBackend<PieceBatch> backend;
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
-    backend.measure = [this, &scheme, options, precision](const PieceBatch& batch, int levels,
-                                                          std::uint64_t may_hold) {
-      return plan_pieces(scheme, batch, levels, precision, chunk_limits(options, may_hold), options)
+    backend.measure = [this, &scheme, options, precision, fuse](const PieceBatch& batch, int levels,
+                                                                std::uint64_t may_hold) {
+      return plan_pieces(scheme, batch, levels, precision, chunk_limits(options, may_hold), options,
+                         fuse)
           .device_bytes;
     };
     if (!vulkan_) {
@@ -527,10 +558,10 @@ class Refiner::Impl {
       };
       return backend;
     }
-    backend.refine = [this, &scheme, options](const PieceBatch& batch, int levels,
-                                              PieceBatch& out) {
+    backend.refine = [this, &scheme, options, fuse](const PieceBatch& batch, int levels,
+                                                    PieceBatch& out) {
       const IfsPlan plan = plan_pieces(scheme, batch, levels, options.precision,
-                                       device_limits(*vulkan_, options), options);
+                                       device_limits(*vulkan_, options), options, fuse);
       std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
       job->run();
       job->last_pieces(out);

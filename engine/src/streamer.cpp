@@ -62,17 +62,17 @@ auto shrink_until_fits(std::uint64_t points, std::uint64_t smallest, const Strea
 }
 
 std::uint64_t remaining(const StreamMemory& memory, std::uint64_t used, const char* what) {
-  if (used > memory.limit)
+  if (used > memory.budget())
     throw CapacityError(std::string(what) + " needs " + format_bytes(used) + " with the input",
                         used);
-  return memory.limit - used;
+  return memory.budget() - used;
 }
 
 // The first guess at a chunk's output points: what the memory left holds at about
 // dim * (2 levels of the backend's scalars + 2 results in doubles) bytes a point.
 std::uint64_t first_guess(const StreamMemory& memory, std::uint64_t used, std::uint64_t point_dim,
                           std::uint64_t total) {
-  const std::uint64_t left = memory.limit > used ? memory.limit - used : 0;
+  const std::uint64_t left = memory.budget() > used ? memory.budget() - used : 0;
   std::uint64_t points = left / (point_dim * (2 * memory.scalar_bytes + 2 * kDouble)) / 10 * 9;
   if (memory.max_chunk_points > 0) points = std::min(points, memory.max_chunk_points);
   return std::max<std::uint64_t>(std::min(points, std::max<std::uint64_t>(total, 1)), 1);

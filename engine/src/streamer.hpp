@@ -5,6 +5,7 @@
 // through the same code.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 
@@ -17,10 +18,16 @@ namespace subdiv {
 
 // What a job may hold at once, host and device together.
 struct StreamMemory {
-  std::uint64_t limit = 0;       // bytes
-  std::uint64_t held = 0;        // held throughout by the caller (the input, a collected result)
-  std::size_t scalar_bytes = 4;  // of the backend's levels
+  std::uint64_t limit = 0;  // bytes
+  // Kept free within the limit for what the accounting does not see: the driver's and the
+  // allocator's working memory (threads, command buffers, malloc arenas).
+  std::uint64_t reserve = 0;
+  std::uint64_t held = 0;              // held throughout by the caller (the input, a result)
+  std::size_t scalar_bytes = 4;        // of the backend's levels
   std::uint64_t max_chunk_points = 0;  // 0: no cap beyond memory
+
+  // What the job's data may take.
+  std::uint64_t budget() const { return limit - std::min(reserve, limit); }
 };
 
 // A backend seen by the streamer: `refine` puts the last of `levels` levels of a batch into
