@@ -100,9 +100,9 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return info.param.name; });
 
 // The peak resident memory of a streamed job, less that of a tiny job (the Vulkan loader, the
-// driver, the compiled pipeline, the validation layer), stays within the limit plus an
-// allowance of 16 MiB + 1/8 of the limit for what the accounting does not see: the driver's
-// and the allocator's working memory (llvmpipe's threads, command buffers, malloc arenas).
+// driver, the compiled pipeline, the validation layer), stays within the limit (the plan keeps
+// 1/8 of it and 4 MiB for the working memory its accounting does not see), plus 4 MiB for
+// page granularity and run-to-run noise.
 TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
   const fs::path dir = temp_dir();
   // 16.4 M output points (131 MB of float32): twice the limit's worth of results in doubles.
@@ -120,7 +120,7 @@ TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
     ASSERT_EQ(big.exit_code, 0) << big.err;
     ASSERT_GT(fs::file_size(dir / "big.npy"), 130'000'000u);
     const long over = big.peak_rss_kib - tiny.peak_rss_kib;
-    const long allowed = limit_mib * 1024 + 16 * 1024 + limit_mib * 1024 / 8;
+    const long allowed = (limit_mib + 4) * 1024;
     std::printf(
         "[ memory   ] limit %ld MiB: peak RSS %ld KiB, tiny job %ld KiB, over it %ld KiB "
         "(allowed %ld)\n",
