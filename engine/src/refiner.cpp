@@ -73,32 +73,26 @@ PlanLimits device_limits(const vk::VulkanBackend& backend, const RefineOptions& 
   return limits;
 }
 
-// Collects a streamed result whole: refine() for a job too large for the device at once.
-class CurveCollector : public ResultSink {
- public:
-  void begin(const ResultLayout& layout) override {
-    batch.dim = layout.dim;
-    batch.offsets.assign(layout.offsets.begin(), layout.offsets.end());
-    batch.closed.clear();
-    batch.coords.reserve(layout.points * static_cast<std::size_t>(layout.dim));
-  }
-  void write(std::span<const double> coords) override {
-    batch.coords.insert(batch.coords.end(), coords.begin(), coords.end());
-  }
-  CurveBatch batch;
-};
+// The shape a streamed result announces, given to the batch that collects it.
+void shape(CurveBatch& batch, const ResultLayout& layout) {
+  batch.offsets.assign(layout.offsets.begin(), layout.offsets.end());
+  batch.closed.clear();  // the caller's flags: the layout does not carry them
+}
+void shape(PieceBatch& batch, const ResultLayout& layout) { batch.tuple_size = layout.tuple_size; }
 
-class PieceCollector : public ResultSink {
+// Collects a streamed result whole: refine() for a job too large for the device at once.
+template <typename Batch>
+class Collector : public ResultSink {
  public:
   void begin(const ResultLayout& layout) override {
     batch.dim = layout.dim;
-    batch.tuple_size = layout.tuple_size;
+    shape(batch, layout);
     batch.coords.reserve(layout.points * static_cast<std::size_t>(layout.dim));
   }
   void write(std::span<const double> coords) override {
     batch.coords.insert(batch.coords.end(), coords.begin(), coords.end());
   }
-  PieceBatch batch;
+  Batch batch;
 };
 
 // The outputs of a mask job over all its levels (for the kernel choice of its chunks).
@@ -184,7 +178,7 @@ class Refiner::Impl {
       // Too large for the device at once: refined in chunks into one batch, if that fits.
       const std::uint64_t bytes = result_bytes(scheme, curves, options);
       if (options.all_levels || bytes > host_memory(options)) throw;
-      CurveCollector collector;
+      Collector<CurveBatch> collector;
       stream(scheme, curves, options, collector, bytes);
       collector.batch.closed = curves.closed;
       CurveResult result;
@@ -249,7 +243,7 @@ class Refiner::Impl {
     } catch (const CapacityError&) {
       const std::uint64_t bytes = result_bytes(scheme, pieces, options);
       if (options.all_levels || bytes > host_memory(options)) throw;
-      PieceCollector collector;
+      Collector<PieceBatch> collector;
       stream(scheme, pieces, options, collector, bytes);
       PieceResult result;
       result.levels.push_back(std::move(collector.batch));
