@@ -13,8 +13,9 @@ using uint = std::uint32_t;
 
 // Outputs per invocation of the mask kernel: one block of consecutive outputs of one curve.
 #define SUBDIV_MASK_BLOCK 16
-// Masks up to this length get the unrolled fast path (coefficients as specialization constants).
-#define SUBDIV_MASK_MAX_FAST_SUPPORT 16
+// Masks up to this length get the unrolled fast path (coefficients as specialization constants):
+// 22 takes the two-level masks (3K - 2) of B-splines up to degree 6 and of the 4-point scheme.
+#define SUBDIV_MASK_MAX_FAST_SUPPORT 22
 
 // One dispatch of a mask level over a run of output blocks of a batch of curves (see
 // engine/src/plan.hpp, MaskWindow, for the layout). Positions index the level buffers; *_base

@@ -1,11 +1,12 @@
 #version 450
-// One level of mask refinement for a batch of curves: b_m = sum_n s_{m-2n} a_n.
-// Each invocation computes one block of 8 consecutive outputs m0 .. m0+7 (m0 even) of one
-// curve from the window of input points m0/2 - PRE .. m0/2 - PRE + LOAD - 1: s_{m-2n} for
-// output m0 + k and window point j has index 2*PRE + k - 2j, the same for every block. The
-// level layout (engine/src/plan.hpp) puts ghost points around every curve, the wrapped points
-// of closed curves among them, so no block needs a bounds check, a modulo or a partial store,
-// and every window and block is whole, aligned vec4s.
+// One step of mask refinement for a batch of curves: b_m = sum_n s_{m-An} a_n, one level
+// (A = 2) or a fused pair of levels (A = 4, s the two-level mask). Each invocation computes one
+// block of 16 consecutive outputs m0 .. m0+15 (m0 a multiple of A) of one curve from the window
+// of input points m0/A - PRE .. m0/A - PRE + LOAD - 1: s_{m-An} for output m0 + k and window
+// point j has index A*PRE + k - A*j, the same for every block. The level layout
+// (engine/src/plan.hpp) puts ghost points around every curve, the wrapped points of closed
+// curves among them, so no block needs a bounds check, a modulo or a partial store, and every
+// window and block is whole, aligned vec4s.
 //
 // Why this shape: llvmpipe runs both sides of a branch under lane masks, and the number of
 // per-lane memory operations limits it more than bytes; so the kernel has no data-dependent
@@ -20,8 +21,9 @@ layout(constant_id = 1) const int DIM = 2;       // coordinates per point
 layout(constant_id = 2) const int K = 4;         // mask length
 layout(constant_id = 3) const int PRE = 2;       // window points before m0/2
 layout(constant_id = 4) const int LOAD = 8;      // window points (whole vec4s)
-layout(constant_id = 5) const bool FAST = true;  // K <= 16: unrolled with the mask below
+layout(constant_id = 5) const bool FAST = true;  // K <= 22: unrolled with the mask below
 layout(constant_id = 6) const bool BATCH = true; // curves from the table, else from push constants
+layout(constant_id = 7) const int ARITY = 2;     // outputs per input: 2, or 4 for a fused pair
 layout(constant_id = 10) const SCALAR S0 = SCALAR(0);
 layout(constant_id = 11) const SCALAR S1 = SCALAR(0);
 layout(constant_id = 12) const SCALAR S2 = SCALAR(0);
@@ -38,6 +40,12 @@ layout(constant_id = 22) const SCALAR S12 = SCALAR(0);
 layout(constant_id = 23) const SCALAR S13 = SCALAR(0);
 layout(constant_id = 24) const SCALAR S14 = SCALAR(0);
 layout(constant_id = 25) const SCALAR S15 = SCALAR(0);
+layout(constant_id = 26) const SCALAR S16 = SCALAR(0);
+layout(constant_id = 27) const SCALAR S17 = SCALAR(0);
+layout(constant_id = 28) const SCALAR S18 = SCALAR(0);
+layout(constant_id = 29) const SCALAR S19 = SCALAR(0);
+layout(constant_id = 30) const SCALAR S20 = SCALAR(0);
+layout(constant_id = 31) const SCALAR S21 = SCALAR(0);
 
 const int BLOCK = SUBDIV_MASK_BLOCK;
 const int WINDOW_VECS = LOAD * DIM / 4;
@@ -60,7 +68,9 @@ SCALAR s(int e) {
     case 0: return S0;   case 1: return S1;   case 2: return S2;   case 3: return S3;
     case 4: return S4;   case 5: return S5;   case 6: return S6;   case 7: return S7;
     case 8: return S8;   case 9: return S9;   case 10: return S10; case 11: return S11;
-    case 12: return S12; case 13: return S13; case 14: return S14; default: return S15;
+    case 12: return S12; case 13: return S13; case 14: return S14; case 15: return S15;
+    case 16: return S16; case 17: return S17; case 18: return S18; case 19: return S19;
+    case 20: return S20; default: return S21;
   }
 }
 
@@ -84,7 +94,7 @@ void unrolled_block(uint window, uint target) {
   [[unroll]] for (int v = 0; v < BLOCK_VECS; ++v) r[v] = VEC4(0);
   [[unroll]] for (int k = 0; k < BLOCK; ++k) {
     [[unroll]] for (int j = 0; j < LOAD; ++j) {
-      const int e = 2 * PRE + k - 2 * j;
+      const int e = ARITY * PRE + k - ARITY * j;
       if (e >= 0 && e < K) {
         [[unroll]] for (int d = 0; d < DIM; ++d) {
           const int o = k * DIM + d, i = j * DIM + d;
@@ -101,8 +111,10 @@ void unrolled_block(uint window, uint target) {
 void generic_block(uint window, uint target) {
   for (int k = 0; k < BLOCK; ++k) {
     SCALAR acc[4] = SCALAR[4](SCALAR(0), SCALAR(0), SCALAR(0), SCALAR(0));
-    for (int j = max(0, (2 * PRE + k - K + 2) / 2); j <= (2 * PRE + k) / 2; ++j) {
-      const SCALAR c = coefficient(2 * PRE + k - 2 * j);
+    // j such that 0 <= ARITY*(PRE - j) + k < K (the first j rounded up)
+    for (int j = max(0, (ARITY * PRE + k - K + ARITY) / ARITY); j <= (ARITY * PRE + k) / ARITY;
+         ++j) {
+      const SCALAR c = coefficient(ARITY * PRE + k - ARITY * j);
       for (int d = 0; d < DIM; ++d) acc[d] += c * in_s[(window + uint(j)) * uint(DIM) + uint(d) - p.in_base];
     }
     for (int d = 0; d < DIM; ++d) out_s[(target + uint(k)) * uint(DIM) + uint(d) - p.out_base] = acc[d];
@@ -120,7 +132,7 @@ void main() {
     curve = records[p.curves_at / 4u + block_curve[b - p.blocks_base]];
   // m0 of this block; positions wrap as uints but land inside the curve's slot.
   const int m0 = int(curve.z) + BLOCK * int(b - curve.w);
-  const uint window = curve.x + uint(m0 / 2 - PRE);
+  const uint window = curve.x + uint(m0 / ARITY - PRE);
   const uint target = curve.y + uint(m0);
   if (FAST) unrolled_block(window, target);
   else generic_block(window, target);

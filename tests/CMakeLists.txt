@@ -30,11 +30,13 @@ foreach(name test_gpu_mask test_gpu_ifs)
   set_tests_properties(${name}.sync_validation PROPERTIES ENVIRONMENT SUBDIV_SYNC_VALIDATION=1)
 endforeach()
 
-# The IFS suites once more with every job's levels fused in pairs (on lavapipe only large or
-# prepared jobs fuse by default, so the random tests would rarely reach that kernel).
+# The IFS and streaming suites once more with every job's levels fused in pairs (on lavapipe
+# only large or prepared jobs fuse by default, so the random tests would rarely reach those
+# kernels; test_gpu_mask forces mask fusion in tests of its own).
 foreach(name test_gpu_ifs test_gpu_stream)
   add_test(NAME ${name}.fused COMMAND ${name})
-  set_tests_properties(${name}.fused PROPERTIES ENVIRONMENT SUBDIV_FUSE_IFS=1)
+  set_tests_properties(${name}.fused PROPERTIES ENVIRONMENT
+                       "SUBDIV_FUSE_IFS=1;SUBDIV_FUSE_MASKS=1")
 endforeach()
 
 # find_package(subdiv) from an installed tree, building and running examples/api.

@@ -25,7 +25,7 @@ std::vector<MaskCase> mask_cases() {
   cases.push_back({MaskScheme::bspline(3), 4, 10});
   cases.push_back({MaskScheme::bspline(2), 3, 0});
   cases.push_back({MaskScheme::from_coefficients({1, 2, 2, 2, 1}, 4, "custom"), 2, 4});
-  cases.push_back({MaskScheme::bspline(17), 3, 3});  // K = 19: the generic, not unrolled path
+  cases.push_back({MaskScheme::bspline(21), 3, 3});  // K = 23: the generic, not unrolled path
   return cases;
 }
 
@@ -74,6 +74,37 @@ TEST_P(GpuMask, RandomBatchesMatchReference) {
     }
 }
 
+// Pairs of levels fused into one dispatch (the two-level mask, four outputs per input) on both
+// kernels: the last level (the only one a fused job returns) against the reference. Odd level
+// counts make their first level alone.
+TEST_P(GpuMask, FusedPairsMatchReference) {
+  const Precision precision = GetParam();
+  ScopedEnv fuse("SUBDIV_FUSE_MASKS", "1");
+  for (const char* unroll_from : {"1000000000", "0"})
+    for (const MaskCase& c : mask_cases()) {
+      if (c.levels < 2) continue;
+      ScopedEnv unroll("SUBDIV_UNROLL_FROM", unroll_from);
+      for (double centre : {0.0, 1.0e4}) {
+        const std::uint64_t seed = fresh_seed();
+        SCOPED_TRACE(seed_note(seed) + ", " + c.scheme.name + ", dim " + std::to_string(c.dim) +
+                     ", levels " + std::to_string(c.levels) + ", centre " + std::to_string(centre) +
+                     ", unrolled from " + unroll_from + " points");
+        std::mt19937_64 rng(seed);
+        const CurveBatch input = batch_for(rng, c, 7, centre);
+        RefineOptions options;
+        options.levels = c.levels;
+        options.precision = precision;
+        const CurveResult gpu_result = gpu().refine(c.scheme, input, options);
+        const auto cpu = reference::refine_curves(c.scheme, input, c.levels);
+        ASSERT_EQ(gpu_result.levels.size(), 1u);
+        ASSERT_EQ(gpu_result.last().offsets, cpu[0].offsets);
+        // The two-level mask's sums round like two levels' (its growth is at most growth^2).
+        const double tol = tolerance(precision, c.levels, c.scheme.growth(), max_abs(input.coords));
+        EXPECT_LE(max_abs_diff(gpu_result.last().coords, cpu[0].coords), tol);
+      }
+    }
+}
+
 TEST_P(GpuMask, LastLevelOnlyByDefault) {
   const std::uint64_t seed = fresh_seed();
   SCOPED_TRACE(seed_note(seed));
@@ -110,20 +141,25 @@ TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
       CurveBatch input = random_curves(rng, dim, 40, degree + 1, 200, 0.5, 3.0, 2.0);
       input.add_curve(random_curves(rng, dim, 1, 3000, 3000, 0.0).coords, true);
       input.add_curve(random_curves(rng, dim, 1, 2500, 2500, 0.0).coords, false);
-      RefineOptions options;
-      options.levels = 4;
-      options.all_levels = true;
-      const CurveResult whole = gpu().refine(scheme, input, options);
-      for (const auto& [range, groups] :
-           {std::pair{"16K", "65535"}, std::pair{"1G", "3"}, std::pair{"24K", "2"}}) {
-        SCOPED_TRACE(std::string("storage range ") + range + ", workgroups " + groups +
-                     ", degree " + std::to_string(degree) + ", dim " + std::to_string(dim));
-        ScopedEnv r("SUBDIV_MAX_STORAGE_RANGE", range);
-        ScopedEnv g("SUBDIV_MAX_WORKGROUP_COUNT", groups);
-        const CurveResult split = gpu().refine(scheme, input, options);
-        ASSERT_EQ(split.levels.size(), whole.levels.size());
-        for (std::size_t l = 0; l < whole.levels.size(); ++l)
-          EXPECT_EQ(split.levels[l].coords, whole.levels[l].coords) << "level " << l;
+      // Every level one by one, and the last of 5 levels made by one level and two fused pairs.
+      for (const char* fuse : {"0", "1"}) {
+        ScopedEnv fusion("SUBDIV_FUSE_MASKS", fuse);
+        RefineOptions options;
+        options.all_levels = fuse == std::string("0");
+        options.levels = options.all_levels ? 4 : 5;
+        const CurveResult whole = gpu().refine(scheme, input, options);
+        for (const auto& [range, groups] :
+             {std::pair{"16K", "65535"}, std::pair{"1G", "3"}, std::pair{"24K", "2"}}) {
+          SCOPED_TRACE(std::string("storage range ") + range + ", workgroups " + groups +
+                       ", degree " + std::to_string(degree) + ", dim " + std::to_string(dim) +
+                       ", fused " + fuse);
+          ScopedEnv r("SUBDIV_MAX_STORAGE_RANGE", range);
+          ScopedEnv g("SUBDIV_MAX_WORKGROUP_COUNT", groups);
+          const CurveResult split = gpu().refine(scheme, input, options);
+          ASSERT_EQ(split.levels.size(), whole.levels.size());
+          for (std::size_t l = 0; l < whole.levels.size(); ++l)
+            EXPECT_EQ(split.levels[l].coords, whole.levels[l].coords) << "level " << l;
+        }
       }
     }
   }
@@ -203,16 +239,27 @@ TEST_F(GpuTest, SummaryDescribesTheJobWithoutRunningIt) {
   input.add_curve(std::vector<double>{0, 0, 10, 0, 20, 0, 30, 0, 40, 0}, false);  // N = 5
   RefineOptions options;
   options.levels = 2;
-  const JobSummary summary = gpu().summarize(MaskScheme::bspline(3), input, options);
-  ASSERT_EQ(summary.levels.size(), 3u);
-  EXPECT_EQ(summary.levels[0].points, 5u);
-  EXPECT_EQ(summary.levels[1].points, 7u);  // 2N - 3
-  EXPECT_EQ(summary.levels[2].points, 11u);
-  EXPECT_EQ(summary.levels[0].dispatches, 0u);
-  EXPECT_EQ(summary.levels[1].dispatches, 1u);
-  EXPECT_GE(summary.levels[2].bytes, 11u * 2 * 4);
-  EXPECT_GT(summary.device_bytes, 0u);
-  EXPECT_EQ(summary.device, gpu().device()->name);
+  for (const char* fuse : {"0", "1"}) {
+    SCOPED_TRACE(std::string("SUBDIV_FUSE_MASKS=") + fuse);
+    ScopedEnv fusion("SUBDIV_FUSE_MASKS", fuse);
+    const JobSummary summary = gpu().summarize(MaskScheme::bspline(3), input, options);
+    ASSERT_EQ(summary.levels.size(), 3u);
+    EXPECT_EQ(summary.levels[0].points, 5u);
+    EXPECT_EQ(summary.levels[1].points, 7u);  // 2N - 3
+    EXPECT_EQ(summary.levels[2].points, 11u);
+    EXPECT_EQ(summary.levels[0].dispatches, 0u);
+    if (fuse == std::string("0")) {
+      EXPECT_EQ(summary.levels[1].dispatches, 1u);
+      EXPECT_GE(summary.levels[1].bytes, 7u * 2 * 4);
+    } else {  // the level between a fused pair: never dispatched alone, never held
+      EXPECT_EQ(summary.levels[1].dispatches, 0u);
+      EXPECT_EQ(summary.levels[1].bytes, 0u);
+    }
+    EXPECT_EQ(summary.levels[2].dispatches, 1u);
+    EXPECT_GE(summary.levels[2].bytes, 11u * 2 * 4);
+    EXPECT_GT(summary.device_bytes, 0u);
+    EXPECT_EQ(summary.device, gpu().device()->name);
+  }
 }
 
 }  // namespace

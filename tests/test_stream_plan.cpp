@@ -94,10 +94,11 @@ TEST(CurveStreamPlan, EveryWindowCanBeRefined) {
 
 TEST(CurveStreamPlan, DeepLevelsSplitFirst) {
   // One closed curve of 3 points, 30 levels, chunks of 2^16: one point's outputs must stay
-  // within 2^16 / 32 = 2^11, so the split level is 30 - 11 = 19.
+  // within 2^16 / 32 = 2^11, and an even number of levels lies below the split (fused pairs
+  // are counted from the last level), so the split level is 30 - 10 = 20.
   const CurveStreamPlan plan = plan_curve_stream({3}, {1}, 4, 30, 1u << 16);
-  EXPECT_EQ(plan.split_level, 19);
-  EXPECT_EQ(plan.split_sizes, (std::vector<std::uint64_t>{3u << 19}));
+  EXPECT_EQ(plan.split_level, 20);
+  EXPECT_EQ(plan.split_sizes, (std::vector<std::uint64_t>{3u << 20}));
   EXPECT_EQ(plan.offsets.back(), std::uint64_t{3} << 30);
   expect_exact_cover(plan, 1u << 16);
   // Windows of a closed curve start before point 0 and wrap past its end.

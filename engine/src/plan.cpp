@@ -26,10 +26,16 @@ void lower_from_env(const char* name, std::uint64_t& limit) {
   if (const char* text = std::getenv(name)) limit = std::min(limit, parse_size(text, name));
 }
 
-// Points of one curve in the next level: 2N closed, 2N - K + 2 open (may be <= 0).
-std::int64_t next_size(std::int64_t n, int support, bool closed) {
-  return closed ? 2 * n : 2 * n - support + 2;
+// Points of one curve after a step: A*N closed, A*N - K + A open (may be <= 0).
+std::int64_t next_size(std::int64_t n, const MaskStep& step, bool closed) {
+  return closed ? step.arity * n : step.arity * n - step.shrink();
 }
+
+int round_up_to(int v, int a) { return (v + a - 1) / a * a; }
+int alignment_for(int dim) { return 4 / std::gcd(dim, 4); }
+
+// x mod m in 0 .. m-1 for x of either sign.
+std::int64_t modulo(std::int64_t x, std::int64_t m) { return ((x % m) + m) % m; }
 
 // The points a binding of `max_bytes` holds once its start is aligned down.
 std::uint64_t points_per_binding(const PlanLimits& limits, std::uint64_t point_bytes) {
@@ -79,9 +85,9 @@ std::uint64_t curve_of_block(const std::vector<std::uint32_t>& blocks, std::uint
 // Where the blocks of one curve read and write (positions in the level buffers).
 struct BlockGeometry {
   std::int64_t in_start, out_origin, base;  // input point 0, output m = 0, m0 of block 0
-  int pre, load;
+  int arity, pre;
   std::int64_t window(std::uint64_t q) const {  // first input position of block q's window
-    return in_start + (base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q)) / 2 - pre;
+    return in_start + (base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q)) / arity - pre;
   }
   std::int64_t output(std::uint64_t q) const {  // first output position of block q
     return out_origin + base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q);
@@ -89,15 +95,15 @@ struct BlockGeometry {
 };
 
 BlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, std::size_t c,
-                       bool closed, int support, const MaskWindow& w) {
-  const std::int64_t shift = closed ? 0 : support - 2;
-  return {in.starts[c], out.starts[c] - shift, out.block_base[c], w.pre, w.load};
+                       bool closed, const MaskStep& step) {
+  const std::int64_t shift = closed ? 0 : step.shrink();
+  return {in.starts[c], out.starts[c] - shift, out.block_base[c], step.arity, step.pre};
 }
 
 // Cuts the making of `out` from `in` into dispatches of whole blocks, each as long as the
 // binding range and the group-count limit allow.
 void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
-                 const std::vector<std::uint32_t>& closed, int support, const MaskWindow& w,
+                 const std::vector<std::uint32_t>& closed, const MaskStep& step,
                  std::uint64_t point_bytes, const PlanLimits& limits) {
   constexpr std::int64_t B = SUBDIV_MASK_BLOCK;
   const auto per_binding = static_cast<std::int64_t>(points_per_binding(limits, point_bytes));
@@ -109,16 +115,16 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
   while (c < curves) {
     MaskChunk chunk;
     chunk.block_first = out.blocks[c] + static_cast<std::uint32_t>(q);
-    const BlockGeometry first = geometry(in, out, c, closed[c] != 0, support, w);
+    const BlockGeometry first = geometry(in, out, c, closed[c] != 0, step);
     const std::int64_t in_first = first.window(q), out_first = first.output(q);
     std::uint64_t blocks = 0;
     // Whole curves while they fit, then as many blocks of the next curve as fit.
     while (c < curves) {
-      const BlockGeometry g = geometry(in, out, c, closed[c] != 0, support, w);
+      const BlockGeometry g = geometry(in, out, c, closed[c] != 0, step);
       const std::uint64_t n = out.blocks[c + 1] - out.blocks[c];
       // The last block q_end - 1 fits if its window and its outputs stay within one binding.
       auto fits = [&](std::uint64_t q_end) {
-        return g.window(q_end - 1) + w.load - in_first <= per_binding &&
+        return g.window(q_end - 1) + step.load - in_first <= per_binding &&
                g.output(q_end - 1) + B - out_first <= per_binding &&
                blocks + (q_end - q) <= max_blocks;
       };
@@ -145,10 +151,10 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
     // The chunk's last block and its extents.
     const std::uint64_t last = chunk.block_first + blocks - 1;
     const std::uint64_t c_last = curve_of_block(out.blocks, last);
-    const BlockGeometry g = geometry(in, out, c_last, closed[c_last] != 0, support, w);
+    const BlockGeometry g = geometry(in, out, c_last, closed[c_last] != 0, step);
     const std::uint64_t q_last = last - out.blocks[c_last];
     chunk.in_first = static_cast<std::uint64_t>(in_first);
-    chunk.in_count = static_cast<std::uint64_t>(g.window(q_last) + w.load - in_first);
+    chunk.in_count = static_cast<std::uint64_t>(g.window(q_last) + step.load - in_first);
     chunk.out_first = static_cast<std::uint64_t>(out_first);
     chunk.out_count = static_cast<std::uint64_t>(g.output(q_last) + B - out_first);
     chunk.first_curve = static_cast<std::uint32_t>(curve_of_block(out.blocks, chunk.block_first));
@@ -201,33 +207,52 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
   return limits;
 }
 
-MaskWindow mask_window(int support, int dim) {
-  auto round_up_to = [](int v, int a) { return (v + a - 1) / a * a; };
+MaskStep mask_step(std::vector<double> mask, int arity, int dim) {
+  const int A = alignment_for(dim);
+  MaskStep step;
+  step.arity = arity;
+  step.mask = std::move(mask);
+  // Output m reads n from ceil((m - K + 1)/arity) to floor(m/arity): a block from m0 reads
+  // m0/arity - (K-1)/arity .. m0/arity + BLOCK/arity - 1.
+  step.pre = round_up_to((step.support() - 1) / arity, A);
+  step.load = round_up_to(step.pre + SUBDIV_MASK_BLOCK / arity, A);
+  return step;
+}
+
+MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim) {
   MaskWindow w;
-  const int A = 4 / std::gcd(dim, 4);
+  const int A = alignment_for(dim);
+  int pre = 0, arity = 2;
+  w.fast = true;
+  for (const MaskStep& step : steps) {
+    pre = std::max(pre, step.pre);
+    arity = std::max(arity, step.arity);
+    w.fast = w.fast && step.support() <= SUBDIV_MASK_MAX_FAST_SUPPORT;
+  }
   w.alignment = A;
-  w.pre = round_up_to((support - 1) / 2, A);
-  w.load = round_up_to(w.pre + SUBDIV_MASK_BLOCK / 2, A);
   // A closed curve's blocks make outputs m = -P .. O+Q-1 (P = ghost_before, Q = ghost_after;
-  // the last block may make a few more). The next level's blocks, from m0 = -P up to
-  // 2O + Q - 2, read inputs from -(P/2 + pre) to O + Q/2 + BLOCK/2 - 1: those are made when
-  // P >= 2 pre and Q >= BLOCK - 2. P = 2 pre keeps windows aligned (pre is a multiple of A).
-  w.ghost_before = 2 * w.pre;
+  // the last block may make a few more). The next step's blocks (arity a), from m0 = -P up to
+  // aO + Q - 1, read inputs from -(P/a + pre) to O + (Q + BLOCK - 2)/a: those are made when
+  // P >= 2 pre (a = 2; a = 4 needs less) and Q >= BLOCK. P is a multiple of a*A so that the
+  // first window starts aligned (m0/a a multiple of A).
+  w.ghost_before = round_up_to(2 * pre, arity * A);
   w.ghost_after = SUBDIV_MASK_BLOCK;
-  w.open_before = 8;  // 2A - 1 <= 7 early outputs
-  w.lead_in = round_up_to(A + w.pre, 8);
-  const int t = support > 2 ? (support - 2 + 2 * A - 1) / (2 * A) : 0;
-  w.open_base = 2 * (support - 2) - 2 * A * t;
-  w.open_offset = ((-(support - 2)) % A + A) % A;
-  w.fast = support <= SUBDIV_MASK_MAX_FAST_SUPPORT;
+  w.open_before = std::max(8, arity * A);  // an open curve's first block starts < arity*A early
+  w.lead_in = round_up_to(A + pre, 8);
   return w;
 }
 
-bool unroll_mask_kernel(const MaskWindow& window, std::uint64_t outputs_over_levels) {
+bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels) {
   std::uint64_t from = 1u << 18;
   // SUBDIV_UNROLL_FROM lowers (or raises) the threshold, so that tests cover both kernels.
   if (const char* env = std::getenv("SUBDIV_UNROLL_FROM")) from = std::strtoull(env, nullptr, 10);
-  return window.fast && outputs_over_levels >= from;
+  return support <= SUBDIV_MASK_MAX_FAST_SUPPORT && outputs_over_levels >= from;
+}
+
+bool fusable_mask(const MaskScheme& scheme) {
+  if (const char* env = std::getenv("SUBDIV_FUSE_MASKS"); env && std::string(env) == "0")
+    return false;
+  return scheme.support() >= 1 && 3 * scheme.support() - 2 <= SUBDIV_MASK_MAX_FAST_SUPPORT;
 }
 
 void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels) {
@@ -245,11 +270,14 @@ void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int le
 }
 
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
-                   Precision precision, const PlanLimits& limits) {
+                   Precision precision, const PlanLimits& limits, bool fuse) {
   MaskPlan plan;
   plan.dim = batch.dim;
   plan.support = scheme.support();
-  plan.window = mask_window(plan.support, plan.dim);
+  plan.steps.push_back(mask_step(scheme.coefficients, 2, plan.dim));
+  if (fuse && levels >= 2 && fusable_mask(scheme))
+    plan.steps.push_back(mask_step(scheme.two_level_mask(), 4, plan.dim));
+  plan.window = mask_window(plan.steps, plan.dim);
   plan.scalar_bytes = precision == Precision::F32 ? 4 : 8;
   const std::size_t curves = batch.curve_count();
   plan.closed.assign(batch.closed.begin(), batch.closed.end());
@@ -274,62 +302,86 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   }
   const MaskWindow& w = plan.window;
   const auto align = static_cast<std::uint64_t>(w.alignment);
+  const MaskStep& one = plan.steps[0];
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
+    if (level > 0) {
+      // Fused pairs counted from the last level: L-1 is the first of a pair when it is not
+      // made alone, then L-3, ...
+      const bool fused = plan.fused() && level >= 2 && (levels - level) % 2 == 0;
+      lp.stored = !(plan.fused() && level < levels && (levels - level) % 2 == 1);
+      lp.from = fused ? level - 2 : level - 1;
+      lp.step = fused ? 1 : 0;  // its sizes are two levels' (A = 4 and K' = 3K - 2 agree)
+    }
     lp.offsets.resize(curves + 1, 0);
-    lp.starts.resize(curves, 0);
     std::uint64_t total = 0;
-    std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
     for (std::size_t c = 0; c < curves; ++c) {
-      // The slot (see MaskWindow): room before, the data, room after.
-      const auto n = static_cast<std::uint64_t>(sizes[c]);
-      const bool closed = batch.closed[c] != 0;
-      const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : w.open_before);
-      const auto after =
-          static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + SUBDIV_MASK_BLOCK);
-      const std::uint64_t data = round_up(device + before, align) +
-                                 (closed ? 0 : static_cast<std::uint64_t>(w.open_offset));
-      lp.starts[c] = static_cast<std::uint32_t>(data);
-      total += n;
-      device = data + n + after;
-      if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
-        check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
+      total += static_cast<std::uint64_t>(sizes[c]);
       lp.offsets[c + 1] = static_cast<std::uint32_t>(total);
     }
-    device = round_up(device, SUBDIV_MASK_BLOCK);
     lp.points = total;
-    lp.device_points = device;
-    check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
-    if (level > 0) {
-      // Closed curves: blocks over m = -P .. O+Q-1 (the ghosts are outputs too). Open curves:
-      // blocks from m0 = open_base over the valid outputs m = K-2 .. K-3+O.
-      lp.block_base.resize(curves);
-      lp.blocks.resize(curves + 1, 0);
+    if (lp.stored) {
+      const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+      if (level > 0) {
+        // An open curve's first block starts at the largest m0 <= shrink (its output 0) whose
+        // window is aligned (m0/A = -open_offset of the input, mod alignment); its outputs are
+        // then aligned if the data lies (shrink - m0) mod alignment past an aligned position.
+        const std::int64_t phase = step.shrink() + step.arity * plan.levels[lp.from].open_offset;
+        const std::int64_t early = modulo(phase, step.arity * w.alignment);
+        lp.open_offset = static_cast<int>(modulo(early, w.alignment));
+        lp.block_base.resize(curves);
+        for (std::size_t c = 0; c < curves; ++c)
+          lp.block_base[c] =
+              static_cast<std::int32_t>(batch.closed[c] ? -w.ghost_before : step.shrink() - early);
+      }
+      lp.starts.resize(curves, 0);
+      std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
       for (std::size_t c = 0; c < curves; ++c) {
-        const std::int64_t o = lp.count(c);
-        const std::int64_t base = batch.closed[c] ? -w.ghost_before : w.open_base;
-        const std::int64_t end = batch.closed[c] ? o + w.ghost_after : o + plan.support - 2;
-        lp.block_base[c] = static_cast<std::int32_t>(base);
-        lp.blocks[c + 1] =
-            lp.blocks[c] +
-            static_cast<std::uint32_t>((end - base + SUBDIV_MASK_BLOCK - 1) / SUBDIV_MASK_BLOCK);
+        // The slot (see MaskWindow): room before, the data, room after.
+        const auto n = static_cast<std::uint64_t>(sizes[c]);
+        const bool closed = batch.closed[c] != 0;
+        const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : w.open_before);
+        const auto after =
+            static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + SUBDIV_MASK_BLOCK);
+        const std::uint64_t data = round_up(device + before, align) +
+                                   (closed ? 0 : static_cast<std::uint64_t>(lp.open_offset));
+        lp.starts[c] = static_cast<std::uint32_t>(data);
+        device = data + n + after;
+        if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
+          check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
+      }
+      device = round_up(device, SUBDIV_MASK_BLOCK);
+      lp.device_points = device;
+      check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
+      if (level > 0) {
+        // Closed curves: blocks over m = -P .. O+Q-1 (the ghosts are outputs too). Open
+        // curves: blocks from their base over the valid outputs m = shrink .. shrink + O - 1.
+        lp.blocks.resize(curves + 1, 0);
+        for (std::size_t c = 0; c < curves; ++c) {
+          const std::int64_t o = lp.count(c);
+          const std::int64_t end = batch.closed[c] ? o + w.ghost_after : o + step.shrink();
+          lp.blocks[c + 1] = lp.blocks[c] + static_cast<std::uint32_t>(
+                                                (end - lp.block_base[c] + SUBDIV_MASK_BLOCK - 1) /
+                                                SUBDIV_MASK_BLOCK);
+        }
       }
     }
     plan.levels.push_back(std::move(lp));
     if (level < levels)
       for (std::size_t c = 0; c < curves; ++c)
-        sizes[c] = next_size(sizes[c], plan.support, batch.closed[c] != 0);
+        sizes[c] = next_size(sizes[c], one, batch.closed[c] != 0);
   }
 
-  const std::uint64_t mask_entries = plan.support * plan.scalar_bytes / 4;
   std::uint64_t bytes = 0;
   for (int level = 1; level <= levels; ++level) {
     MaskLevelPlan& lp = plan.levels[level];
-    mask_chunks(plan.levels[level - 1], lp, plan.closed, plan.support, plan.window, point_bytes,
-                limits);
-    const std::uint64_t entries = 4 * curves + mask_entries;  // see backend.cpp
+    if (!lp.stored) continue;
+    const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+    mask_chunks(plan.levels[lp.from], lp, plan.closed, step, point_bytes, limits);
+    // Per curve 4 entries, then the mask (see backend.cpp); then each block's curve.
+    const std::uint64_t entries = 4 * curves + step.support() * plan.scalar_bytes / 4;
     plan.table_entries = std::max(plan.table_entries, entries);
-    bytes += round_up(entries * 4, 256) + round_up(lp.blocks.back() * 4, 256);  // + block curves
+    bytes += round_up(entries * 4, 256) + round_up(lp.blocks.back() * 4, 256);
   }
   if (plan.table_entries * 4 > limits.max_binding_bytes)
     throw CapacityError("the batch's curve table needs " + format_bytes(plan.table_entries * 4) +
@@ -340,9 +392,12 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;
   check_total(bytes, limits);
+  // Every level counts, stored or not, as in the choice the chunks of a stream take.
   std::uint64_t outputs = 0;
+  int support = 0;
+  for (const MaskStep& step : plan.steps) support = std::max(support, step.support());
   for (std::size_t l = 1; l < plan.levels.size(); ++l) outputs += plan.levels[l].points;
-  plan.unrolled = unroll_mask_kernel(plan.window, outputs);
+  plan.unrolled = unroll_mask_kernel(support, outputs);
   return plan;
 }
 

@@ -34,32 +34,43 @@ struct PlanLimits {
 // Parses "512M", "4G", "1048576" (K, M, G are powers of 1024); throws InputError naming `what`.
 std::uint64_t parse_size(const std::string& text, const std::string& what);
 
-// The shape of the mask kernel's work (shaders/mask_level.comp). Each invocation makes one
-// block of SUBDIV_MASK_BLOCK (16) consecutive outputs m0 .. m0+15 (m0 even) of one curve from a
-// window of `load` input points starting at m0/2 - pre, loaded as whole vec4s. So that every
-// block is alike, each curve of a level lies in a slot with room around its data:
+// One step of the mask kernel (shaders/mask_level.comp): b_m = sum_n c_{m-An} a_n, either one
+// level (A = 2, c the scheme's mask) or a fused pair of levels (A = 4, c the two-level mask,
+// MaskScheme::two_level_mask). Each invocation makes one block of SUBDIV_MASK_BLOCK (16)
+// consecutive outputs m0 .. m0+15 (m0 a multiple of A) of one curve from a window of `load`
+// input points starting at m0/A - pre, loaded as whole vec4s.
+struct MaskStep {
+  int arity = 2;             // A
+  std::vector<double> mask;  // c_0 .. c_{K-1}
+  int pre = 0;               // (K-1)/A rounded up to the alignment
+  int load = 0;              // pre + BLOCK/A rounded up to the alignment
+
+  int support() const { return static_cast<int>(mask.size()); }  // K
+  // An open curve of N points becomes one of A*N - shrink, its output 0 being m = shrink.
+  int shrink() const { return support() - arity; }
+};
+MaskStep mask_step(std::vector<double> mask, int arity, int dim);
+
+// The room around each curve of a level, the same for every level of a job, so that every
+// block is alike:
 // - a closed curve's slot holds ghost points, its wrapped points: `ghost_before` before its
 //   data and `ghost_after` plus a block after, which the kernel computes as more outputs of
 //   the periodic curve (its blocks make m = -ghost_before .. O + ghost_after - 1);
 // - an open curve's slot has `open_before` points of slack before its data (its first block
-//   starts up to 2A - 1 outputs early) and a block after (its last block's overhang).
+//   starts up to A*alignment - 1 outputs early) and a block after (its last block's overhang).
 // Windows never read outside their curve's slot except an open curve's, which may read a few
 // points of the slot before (values no valid output uses); the buffer starts with `lead_in`
-// points of slack for the first curve. Curve data starts at positions that keep every window
-// and block vec4-aligned.
+// points of slack for the first curve. Closed curves' data starts vec4-aligned, open curves'
+// where their first block's window and outputs are (MaskLevelPlan::open_offset).
 struct MaskWindow {
-  int alignment = 1;     // A = 4 / gcd(dim, 4): points per vec4-aligned step
-  int pre = 0;           // (K-1)/2 rounded up to A
-  int load = 0;          // pre + BLOCK/2 rounded up to A
-  int ghost_before = 0;  // 2 pre: what the next level's first window reads before m = 0
+  int alignment = 1;     // 4 / gcd(dim, 4): points per vec4-aligned step
+  int ghost_before = 0;  // 2 max(pre), a multiple of A*alignment: the next window's reach back
   int ghost_after = 0;   // BLOCK: what the next level's last window reads past the curve
-  int open_before = 8;   // >= 2A: an open curve's first block's early outputs
-  int lead_in = 16;      // >= A + pre: an open first curve's first window
-  int open_base = 0;     // m0 of an open curve's block 0: 2(K-2) - 2A*ceil((K-2)/2A), even, <= K-2
-  int open_offset = 0;   // an open curve's data lies this far (mod A) past an aligned position
-  bool fast = true;      // K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
+  int open_before = 16;  // >= A*alignment - 1: an open curve's first block's early outputs
+  int lead_in = 16;      // >= alignment + max(pre): an open first curve's first window
+  bool fast = true;      // every step's K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
 };
-MaskWindow mask_window(int support, int dim);
+MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim);
 
 // One dispatch of a mask level: a run of output blocks. Positions index the level buffers.
 struct MaskChunk {
@@ -76,8 +87,12 @@ struct MaskLevelPlan {
       starts;                       // the device layout: curve c's point 0 is at position starts[c]
   std::uint64_t points = 0;         // logical points (the result)
   std::uint64_t device_points = 0;  // positions in the level buffer, slots and ghosts included
-  // How this level is made from the previous one (all empty for level 0):
-  std::vector<std::int32_t> block_base;  // per curve, m0 of its block 0 (-G closed, open_base open)
+  bool stored = true;   // false: the first of a fused pair, never held (nothing below is set)
+  int open_offset = 0;  // open curves' data lies this far (mod alignment) past aligned positions
+  // How this level is made (all empty for level 0):
+  int from = -1;  // the level it is made from: the one before, or two before when fused
+  int step = 0;   // MaskPlan::steps[step] makes it
+  std::vector<std::int32_t> block_base;  // per curve, m0 of its block 0 (-G closed)
   std::vector<std::uint32_t> blocks;     // curve c's output blocks: blocks[c] .. blocks[c+1]-1
   std::vector<MaskChunk> chunks;
 
@@ -86,7 +101,12 @@ struct MaskLevelPlan {
 
 struct MaskPlan {
   int dim = 2;
-  int support = 0;
+  int support = 0;  // the scheme's K
+  // steps[0] is one level; steps[1], when there, a fused pair: pairs of levels counted from the
+  // last (L-1 and L, L-3 and L-2, ...) are made by it in one dispatch, so the level between is
+  // never written or read; chunks of a stream pair the same levels (plan_curve_stream sees to
+  // it by splitting an even number of levels from the last).
+  std::vector<MaskStep> steps;
   MaskWindow window;
   std::size_t scalar_bytes = 4;
   std::vector<MaskLevelPlan> levels;  // levels[0] is the input
@@ -94,15 +114,20 @@ struct MaskPlan {
   std::uint64_t table_entries = 0;    // the largest level table, in uints (see backend.cpp)
   std::uint64_t device_bytes = 0;     // everything the job allocates on the device
   bool unrolled = false;              // the unrolled kernel (see unroll_mask_kernel)
+  bool fused() const { return steps.size() > 1; }
 };
 
-// Whether a mask job gets the unrolled kernel: for masks short enough (window.fast) when the
-// job's outputs over all its levels reach 2^18 points (SUBDIV_UNROLL_FROM overrides that).
-// Unrolling pays for itself on large jobs only: on lavapipe, which keeps no compiled code in its
-// pipeline cache, every process compiles its pipelines again, and the unrolled one takes over
-// 100 ms where the plain one takes a few. The chunks of a streamed job take the whole job's
-// choice, so that they compute what it would.
-bool unroll_mask_kernel(const MaskWindow& window, std::uint64_t outputs_over_levels);
+// Whether a mask job gets the unrolled kernel: for masks short enough (MaskStep::support() <=
+// SUBDIV_MASK_MAX_FAST_SUPPORT) when the job's outputs over all its levels reach 2^18 points
+// (SUBDIV_UNROLL_FROM overrides that). Unrolling pays for itself on large jobs only: on
+// lavapipe, which keeps no compiled code in its pipeline cache, every process compiles its
+// pipelines again, and the unrolled one takes over 100 ms where the plain one takes a few. The
+// chunks of a streamed job take the whole job's choice, so that they compute what it would.
+bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels);
+
+// Whether pairs of levels of this mask can be fused: its two-level mask is short enough for the
+// unrolled kernel. SUBDIV_FUSE_MASKS=0 turns fusion off (for comparisons).
+bool fusable_mask(const MaskScheme& scheme);
 
 // Throws InputError for an open curve of the batch too short to be refined `levels` times.
 void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels);
@@ -145,8 +170,9 @@ struct IfsPlan {
 
 // Both throw InputError for a batch the scheme cannot refine (an open curve too short) and
 // CapacityError, with the bytes needed, for a job beyond the limits.
+// With `fuse` (and a fusable mask, two levels or more), pairs of levels are fused.
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
-                   Precision precision, const PlanLimits& limits);
+                   Precision precision, const PlanLimits& limits, bool fuse = false);
 // The scheme's two-level scheme when it could fit the unrolled kernel (m^2 r slots at most),
 // for plan_ifs to fuse pairs of levels; SUBDIV_FUSE_IFS=0 turns fusion off (for comparisons).
 std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme);

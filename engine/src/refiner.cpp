@@ -18,6 +18,9 @@ namespace subdiv {
 namespace {
 
 constexpr int kMaxLevels = 64;
+// Outputs over all levels from which a one-off mask job fuses pairs of levels on a CPU device,
+// where the fused pipeline's compile must be earned back (BENCHMARKS.md, entry 16).
+constexpr std::uint64_t kFuseMasksFrom = std::uint64_t{1} << 22;
 
 void check_options(const RefineOptions& options) {
   if (options.levels < 0 || options.levels > kMaxLevels)
@@ -173,7 +176,7 @@ class Refiner::Impl {
     }
     std::optional<PreparedJob> job;
     try {
-      job.emplace(prepare(scheme, curves, options));
+      job.emplace(prepare(scheme, curves, options, false));
     } catch (const CapacityError&) {
       // Too large for the device at once: refined in chunks into one batch, if that fits.
       const std::uint64_t bytes = result_bytes(scheme, curves, options);
@@ -202,16 +205,18 @@ class Refiner::Impl {
     return run_curve_stream(plan, curves, options.levels, backend, sink);
   }
 
+  // `repeated`: set up to run many times (Refiner::prepare), so fusion pays for its compile.
   PreparedJob prepare(const MaskScheme& scheme, const CurveBatch& curves,
-                      const RefineOptions& options) {
+                      const RefineOptions& options, bool repeated = true) {
     check(scheme, curves, options);
     need_vulkan();
     check_precision(options.precision);
     auto plan = std::make_shared<const MaskPlan>(plan_mask(
-        scheme, curves, options.levels, options.precision, device_limits(*vulkan_, options)));
+        scheme, curves, options.levels, options.precision, device_limits(*vulkan_, options),
+        fuse_levels(scheme, curves, options, repeated)));
     auto impl = std::make_unique<PreparedJob::Impl>();
     impl->device_bytes = plan->device_bytes;
-    impl->job = vulkan_->prepare(std::move(plan), scheme, curves, options.all_levels);
+    impl->job = vulkan_->prepare(std::move(plan), curves, options.all_levels);
     return PreparedJob(std::move(impl));
   }
 
@@ -340,7 +345,8 @@ class Refiner::Impl {
       peak = stream_peak(*stream_plan, curves, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
-      const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options));
+      const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options),
+                                      fuse_levels(scheme, curves, options, false));
       JobSummary summary = summary_base(plan.device_bytes);
       for (const MaskLevelPlan& lp : plan.levels)
         summary.levels.push_back(
@@ -480,6 +486,22 @@ class Refiner::Impl {
                     two ? &*two : nullptr);
   }
 
+  // Whether a mask job fuses pairs of levels (never when every level is returned: each must
+  // exist). Where the two-level mask fits the unrolled kernel, it does for the jobs that get
+  // that kernel (see unroll_mask_kernel) and are run many times (`repeated`: Refiner::prepare)
+  // or large, since on lavapipe the fused pipeline is one more compile in every process; GPUs
+  // compile fast and keep compiled pipelines in their cache. SUBDIV_FUSE_MASKS=1 or 0 forces it
+  // on (for any kernel) or off.
+  bool fuse_levels(const MaskScheme& scheme, const CurveBatch& curves, const RefineOptions& options,
+                   bool repeated) const {
+    if (!vulkan_ || options.all_levels || options.levels < 2 || !fusable_mask(scheme)) return false;
+    const char* env = std::getenv("SUBDIV_FUSE_MASKS");
+    if (env && std::string(env) == "1") return true;
+    const std::uint64_t outputs = outputs_over_levels(scheme, curves, options.levels);
+    if (!unroll_mask_kernel(scheme.support(), outputs)) return false;
+    return repeated || vulkan_->device().type != "cpu" || outputs >= kFuseMasksFrom;
+  }
+
   // Whether an IFS job fuses pairs of levels. The fused kernel computes m^2 children per
   // parent: on lavapipe, which compiles every process's pipelines anew, it takes 0.4 to 2.5 s
   // to compile, so there it pays only for jobs run many times (`repeated`: Refiner::prepare)
@@ -503,15 +525,16 @@ class Refiner::Impl {
     return limits;
   }
 
-  // The backend a streamed mask job's chunks run on. Every chunk gets the kernel the whole job
-  // would (plan.unrolled), so that it computes the same numbers.
+  // The backend a streamed mask job's chunks run on. Every chunk gets the kernel and the fused
+  // pairs the whole job would (plan.unrolled, fuse_levels), so that it computes the same numbers.
   StreamBackend<CurveBatch> curve_backend(const MaskScheme& scheme, const CurveBatch& curves,
                                           const RefineOptions& options) {
     StreamBackend<CurveBatch> backend;
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
-    backend.measure = [this, &scheme, options, precision](const CurveBatch& batch, int levels,
-                                                          std::uint64_t may_hold) {
-      return plan_mask(scheme, batch, levels, precision, chunk_limits(options, may_hold))
+    const bool fuse = fuse_levels(scheme, curves, options, false);
+    backend.measure = [this, &scheme, options, precision, fuse](const CurveBatch& batch, int levels,
+                                                                std::uint64_t may_hold) {
+      return plan_mask(scheme, batch, levels, precision, chunk_limits(options, may_hold), fuse)
           .device_bytes;
     };
     if (!vulkan_) {
@@ -520,14 +543,14 @@ class Refiner::Impl {
       };
       return backend;
     }
-    const bool unroll = unroll_mask_kernel(mask_window(scheme.support(), curves.dim),
-                                           outputs_over_levels(scheme, curves, options.levels));
-    backend.refine = [this, &scheme, options, unroll](const CurveBatch& batch, int levels,
-                                                      CurveBatch& out) {
-      auto plan = std::make_shared<MaskPlan>(
-          plan_mask(scheme, batch, levels, options.precision, device_limits(*vulkan_, options)));
+    const bool unroll =
+        unroll_mask_kernel(scheme.support(), outputs_over_levels(scheme, curves, options.levels));
+    backend.refine = [this, &scheme, options, unroll, fuse](const CurveBatch& batch, int levels,
+                                                            CurveBatch& out) {
+      auto plan = std::make_shared<MaskPlan>(plan_mask(scheme, batch, levels, options.precision,
+                                                       device_limits(*vulkan_, options), fuse));
       plan->unrolled = unroll;
-      std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
+      std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, batch, false);
       job->run();
       job->last_curves(out);
     };

@@ -104,6 +104,16 @@ double MaskScheme::growth() const {
   return total / 2.0;
 }
 
+std::vector<double> MaskScheme::two_level_mask() const {
+  // d_l = sum_m s_{l-2m} b_m and b_m = sum_n s_{m-2n} a_n; with i = m - 2n and j = l - 4n,
+  // the coefficient of a_n is sum_i s_i s_{j-2i}.
+  const auto k = coefficients.size();
+  std::vector<double> c(k == 0 ? 0 : 3 * k - 2, 0.0);
+  for (std::size_t i = 0; i < k; ++i)
+    for (std::size_t e = 0; e < k; ++e) c[2 * i + e] += coefficients[i] * coefficients[e];
+  return c;
+}
+
 // ---------------------------------------------------------------------------------------------
 // IfsScheme
 

@@ -98,7 +98,15 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
   for (std::size_t c = 0; c < sizes.size(); ++c)
     windows |= refined_size(sizes[c], closed[c] != 0, support, levels) > chunk_points;
   std::uint64_t grown = 1;  // 2^below (only windows use it)
-  const int below = windows ? levels_below_split(levels, 2, chunk_points / 32, grown) : levels;
+  int below = windows ? levels_below_split(levels, 2, chunk_points / 32, grown) : levels;
+  // An even number of levels below the split (or none above it), so that chunks fuse the same
+  // pairs of levels as the whole job (MaskPlan::steps pairs them from the last).
+  // (Down, except from one level, where windows would then cover no level at all: up to two,
+  // whose 4 outputs per point a chunk of at least 64 still holds many times.)
+  if (below < levels && below % 2 == 1) {
+    below += below == 1 ? 1 : -1;
+    grown = std::uint64_t{1} << below;
+  }
   plan.split_level = levels - below;
   const auto expansion = static_cast<std::int64_t>(grown);
 

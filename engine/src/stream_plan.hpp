@@ -45,7 +45,8 @@ struct CurveStreamPlan {
 };
 
 // Plans chunks of at most `chunk_points` outputs (at least 64) for curves of `sizes` points,
-// `closed` flags, a mask of `support` K, refined `levels` times. Throws InputError when an open
+// `closed` flags, a mask of `support` K, refined `levels` times; when split, an even number of
+// levels lies below the split level (see plan_piece_stream). Throws InputError when an open
 // curve is too short to refine and CapacityError when `chunk_points` is too small to hold the
 // outputs of one point of the deepest split level there can be.
 CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,

@@ -1,6 +1,7 @@
 #include "vulkan/backend.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
@@ -85,20 +86,21 @@ struct MaskTable {
   }
 };
 
-MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) {
-  const MaskLevelPlan& in = plan.levels[level - 1];
+MaskTable mask_table(const MaskPlan& plan, int level) {
   const MaskLevelPlan& out = plan.levels[level];
+  const MaskLevelPlan& in = plan.levels[out.from];
+  const MaskStep& step = plan.steps[static_cast<std::size_t>(out.step)];
   MaskTable t;
   auto& e = t.entries;
   t.curves_at = 0;
   for (std::size_t c = 0; c < plan.closed.size(); ++c) {
-    const std::int64_t shift = plan.closed[c] ? 0 : plan.support - 2;
+    const std::int64_t shift = plan.closed[c] ? 0 : step.shrink();
     // Positions may be "negative" before adding m: stored as uints, they wrap back on use.
     e.insert(e.end(), {in.starts[c], static_cast<std::uint32_t>(out.starts[c] - shift),
                        static_cast<std::uint32_t>(out.block_base[c]), out.blocks[c]});
   }
   t.mask_at = static_cast<std::uint32_t>(e.size());
-  for (double s : scheme.coefficients) {
+  for (double s : step.mask) {
     std::uint32_t bits[2];
     if (plan.scalar_bytes == 8) {
       std::memcpy(bits, &s, 8);
@@ -112,14 +114,16 @@ MaskTable mask_table(const MaskPlan& plan, int level, const MaskScheme& scheme) 
   return t;
 }
 
-// The kernel's specialization: dimension, mask length, window, batch or single curve, mask.
-Specialization mask_specialization(const MaskPlan& plan, const MaskScheme& scheme, bool batch) {
+// The kernel's specialization for one step: dimension, mask length, window, whether unrolled,
+// batch or single curve, arity, mask.
+Specialization mask_specialization(const MaskPlan& plan, const MaskStep& step, bool batch) {
   Specialization spec;
-  spec.set(1, plan.dim).set(2, plan.support).set(3, plan.window.pre).set(4, plan.window.load);
+  spec.set(1, plan.dim).set(2, step.support()).set(3, step.pre).set(4, step.load);
   spec.set(5, static_cast<std::uint32_t>(plan.unrolled));  // bool constants are 32 bits
   spec.set(6, static_cast<std::uint32_t>(batch));
-  for (int i = 0; i < std::min(plan.support, SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
-    const double s = scheme.coefficients[static_cast<std::size_t>(i)];
+  spec.set(7, step.arity);
+  for (int i = 0; i < std::min(step.support(), SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
+    const double s = step.mask[static_cast<std::size_t>(i)];
     if (plan.scalar_bytes == 8)
       spec.set(10 + static_cast<std::uint32_t>(i), s);
     else
@@ -161,19 +165,20 @@ void store_input(void* target, const CurveBatch& input, const MaskPlan& plan) {
 }
 
 std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan> shared_plan,
-                                                  const MaskScheme& scheme, const CurveBatch& input,
-                                                  bool all_levels) {
+                                                  const CurveBatch& input, bool all_levels) {
   const MaskPlan& plan = *shared_plan;
   const PlanLimits lim = limits();
-  // Two pipelines: one reads a batch's curves from the table, one takes a single curve's record
-  // from push constants. Each is created (compiled) only if some dispatch uses it.
+  // Per step (one level, a fused pair), two pipelines: one reads a batch's curves from the
+  // table, one takes a single curve's record from push constants. Each is created (compiled)
+  // only if some dispatch uses it.
   const std::string name = variant("mask_level", plan.scalar_bytes);
-  const Kernel* pipelines[2] = {nullptr, nullptr};  // [single, batch]
-  auto pipeline = [&](bool batch) -> const Kernel& {
-    if (!pipelines[batch])
-      pipelines[batch] =
-          &kernel(name, 4, sizeof(gpu::MaskLevelParams), mask_specialization(plan, scheme, batch));
-    return *pipelines[batch];
+  std::vector<std::array<const Kernel*, 2>> pipelines(plan.steps.size(), {nullptr, nullptr});
+  auto pipeline = [&](int step, bool batch) -> const Kernel& {
+    const Kernel*& k = pipelines[static_cast<std::size_t>(step)][batch];
+    if (!k)
+      k = &kernel(name, 4, sizeof(gpu::MaskLevelParams),
+                  mask_specialization(plan, plan.steps[static_cast<std::size_t>(step)], batch));
+    return *k;
   };
   const std::uint32_t local = lim.local_size;
   const std::size_t S = plan.scalar_bytes;
@@ -183,31 +188,35 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   // The pipelines first: compiling takes memory (much of it on lavapipe) that is better
   // returned before the job's buffers exist than held beside them.
   for (int l = 1; l <= last; ++l)
-    for (const MaskChunk& c : plan.levels[l].chunks) pipeline(c.last_curve != c.first_curve);
+    for (const MaskChunk& c : plan.levels[l].chunks)
+      pipeline(plan.levels[l].step, c.last_curve != c.first_curve);
 
   std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim, reuse_ ? &pool_ : nullptr));
   StagedBuffers& buffers = job->buffers_;
-  std::vector<std::size_t> points, tables, block_curves;
+  // Per level its buffers; none for a level never stored (the first of a fused pair).
+  std::vector<std::size_t> points(plan.levels.size(), SIZE_MAX);
+  std::vector<std::size_t> tables(plan.levels.size(), SIZE_MAX);
+  std::vector<std::size_t> block_curves(plan.levels.size(), SIZE_MAX);
   std::vector<MaskTable> table_data(plan.levels.size());
   for (int l = 0; l <= last; ++l) {
+    const MaskLevelPlan& lp = plan.levels[l];
+    if (!lp.stored) continue;
     const bool returned = l == last || all_levels;
-    points.push_back(buffers.add(plan.levels[l].device_points * dim * S, l == 0, returned));
+    points[l] = buffers.add(lp.device_points * dim * S, l == 0, returned);
     if (l > 0) {
-      table_data[l] = mask_table(plan, l, scheme);
-      tables.push_back(buffers.add(table_data[l].entries.size() * 4, true, false));
-      block_curves.push_back(buffers.add(plan.levels[l].blocks.back() * 4, true, false));
-    } else {
-      tables.push_back(0);
-      block_curves.push_back(0);
+      table_data[l] = mask_table(plan, l);
+      tables[l] = buffers.add(table_data[l].entries.size() * 4, true, false);
+      block_curves[l] = buffers.add(lp.blocks.back() * 4, true, false);
     }
-    if (returned) job->outputs_.push_back({points.back(), &plan.levels[l]});
+    if (returned) job->outputs_.push_back({points[l], &lp});
   }
   buffers.allocate();
 
   store_input(buffers.host_pointer(points[0]), input, plan);
   for (int l = 1; l <= last; ++l) {
-    store_u32(buffers.host_pointer(tables[l]), table_data[l].entries);
     const MaskLevelPlan& lp = plan.levels[l];
+    if (!lp.stored) continue;
+    store_u32(buffers.host_pointer(tables[l]), table_data[l].entries);
     std::vector<std::uint32_t> owner(lp.blocks.back());
     for (std::size_t c = 0; c + 1 < lp.blocks.size(); ++c)
       std::fill(owner.begin() + lp.blocks[c], owner.begin() + lp.blocks[c + 1],
@@ -222,12 +231,13 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   for (int l = 1; l <= last; ++l) {
     const MaskTable& t = table_data[l];
     const MaskLevelPlan& lp = plan.levels[l];
+    if (!lp.stored) continue;  // made with the next level, by a fused pair's dispatch
     std::vector<Dispatch> level;
     for (const MaskChunk& c : lp.chunks) {
       gpu::MaskLevelParams p{};
       Dispatch d;
       d.bindings = {
-          bind_elements(set, points[l - 1], c.in_first * dim, c.in_count * dim, S, align,
+          bind_elements(set, points[lp.from], c.in_first * dim, c.in_count * dim, S, align,
                         &p.in_base),
           bind_elements(set, points[l], c.out_first * dim, c.out_count * dim, S, align,
                         &p.out_base),
@@ -241,7 +251,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
       p.mask_at = t.mask_at;
       // A dispatch within one curve reads its record from push constants, not the table.
       const std::uint32_t c0 = c.first_curve;
-      d.kernel = &pipeline(c.last_curve != c0);
+      d.kernel = &pipeline(lp.step, c.last_curve != c0);
       p.curve_in_start = t.record(c0, 0);
       p.curve_out_origin = t.record(c0, 1);
       p.curve_block_base = t.record(c0, 2);
@@ -253,7 +263,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
     recording.levels.push_back(std::move(level));
   }
   // The job's default pipeline only matters when it records no dispatch (levels = 0).
-  const Kernel& any = pipelines[0] ? *pipelines[0] : pipeline(true);
+  const Kernel& any = pipelines[0][0] ? *pipelines[0][0] : pipeline(0, true);
   job->recorded_ = std::make_unique<RecordedJob>(context_, any, set, recording);
   job->scalar_bytes_ = S;
   job->dim_ = plan.dim;

@@ -59,8 +59,8 @@ class VulkanBackend {
 
   // The limits plans for this device are made with (environment overrides applied).
   PlanLimits limits() const;
-  std::unique_ptr<DeviceJob> prepare(std::shared_ptr<const MaskPlan> plan, const MaskScheme& scheme,
-                                     const CurveBatch& input, bool all_levels);
+  std::unique_ptr<DeviceJob> prepare(std::shared_ptr<const MaskPlan> plan, const CurveBatch& input,
+                                     bool all_levels);
   std::unique_ptr<DeviceJob> prepare(const IfsPlan& plan, const IfsScheme& scheme,
                                      const PieceBatch& input, bool all_levels);
 
