@@ -27,6 +27,7 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   const std::uint64_t point_bytes = plan.dim * plan.scalar_bytes;
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
+    if (!lp.stored) continue;
     std::uint64_t next = 0;
     for (const MaskChunk& c : lp.chunks) {
       EXPECT_EQ(c.block_first, next) << "level " << l;
@@ -77,6 +78,60 @@ TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
       EXPECT_GT(plan.levels[4].chunks.size(), 10u);
     }
   }
+}
+
+// Fused pairs counted from the last level: with L = 5, level 1 is made alone, then 3 from 1 and
+// 5 from 3 by the two-level mask; 2 and 4 are never held. The sizes are those of single levels,
+// and every block's window and outputs are vec4-aligned on every dimension.
+TEST(MaskPlan, FusedPairsOfLevelsCountFromTheLast) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  for (const MaskScheme& scheme :
+       {MaskScheme::bspline(1), MaskScheme::bspline(2), MaskScheme::bspline(3),
+        MaskScheme::bspline(5), MaskScheme::four_point()})
+    for (int dim : {1, 2, 3, 4}) {
+      SCOPED_TRACE(scheme.name + ", dim " + std::to_string(dim));
+      const CurveBatch batch = random_curves(rng, dim, 20, scheme.support() - 1, 60, 0.5);
+      const MaskPlan single = plan_mask(scheme, batch, 5, Precision::F32, PlanLimits{});
+      const MaskPlan plan = plan_mask(scheme, batch, 5, Precision::F32, PlanLimits{}, true);
+      ASSERT_EQ(plan.steps.size(), 2u);
+      EXPECT_EQ(plan.steps[1].arity, 4);
+      EXPECT_EQ(plan.steps[1].mask, scheme.two_level_mask());
+      const int from[] = {-1, 0, -1, 1, -1, 3};
+      for (int l = 0; l <= 5; ++l) {
+        const MaskLevelPlan& lp = plan.levels[static_cast<std::size_t>(l)];
+        EXPECT_EQ(lp.offsets, single.levels[static_cast<std::size_t>(l)].offsets) << l;
+        EXPECT_EQ(lp.stored, l % 2 == 1 || l == 0) << l;
+        if (l == 0 || !lp.stored) continue;
+        EXPECT_EQ(lp.from, from[l]) << l;
+        EXPECT_EQ(lp.step, l == 1 ? 0 : 1) << l;
+        const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+        const MaskLevelPlan& in = plan.levels[static_cast<std::size_t>(lp.from)];
+        const auto a = static_cast<std::int64_t>(plan.window.alignment);
+        for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+          const std::int64_t base = lp.block_base[c];
+          const std::int64_t shift = batch.closed[c] ? 0 : step.shrink();
+          EXPECT_EQ(base % step.arity, 0);
+          // The first block's window and outputs start on vec4 boundaries (all later blocks
+          // move by 16 outputs and 16/A inputs, multiples of the alignment).
+          EXPECT_EQ((in.starts[c] + base / step.arity - step.pre) % a, 0) << "curve " << c;
+          EXPECT_EQ((lp.starts[c] - shift + base) % a, 0) << "curve " << c;
+          if (batch.closed[c]) {
+            EXPECT_EQ(base, -plan.window.ghost_before);
+            EXPECT_GE(plan.window.ghost_before, 2 * step.pre);
+          } else {
+            EXPECT_GE(shift - base, 0);  // early outputs, into the slack before the data
+            EXPECT_LE(shift - base, plan.window.open_before);
+          }
+        }
+      }
+      expect_chunks_cover(plan, PlanLimits{});
+    }
+  // No fusion for one level, or for a mask whose two-level mask is too long to unroll.
+  const CurveBatch batch = random_curves(rng, 2, 3, 12, 20, 0.5);
+  EXPECT_FALSE(plan_mask(MaskScheme::bspline(3), batch, 1, Precision::F32, {}, true).fused());
+  EXPECT_FALSE(plan_mask(MaskScheme::bspline(7), batch, 4, Precision::F32, {}, true).fused());
 }
 
 TEST(MaskPlan, RefusesWhatCannotFit) {

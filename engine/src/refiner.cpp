@@ -20,7 +20,7 @@ namespace {
 constexpr int kMaxLevels = 64;
 // Outputs over all levels from which a one-off mask job fuses pairs of levels on a CPU device,
 // where the fused pipeline's compile must be earned back (BENCHMARKS.md, entry 16).
-constexpr std::uint64_t kFuseMasksFrom = std::uint64_t{1} << 22;
+constexpr std::uint64_t kFuseMasksFrom = std::uint64_t{1} << 27;
 
 void check_options(const RefineOptions& options) {
   if (options.levels < 0 || options.levels > kMaxLevels)
