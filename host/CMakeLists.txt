@@ -6,19 +6,22 @@ target_include_directories(subdiv_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(subdiv_host PUBLIC engine CLI11::CLI11 nlohmann_json::nlohmann_json
                       PRIVATE subdiv_warnings)
 target_compile_definitions(subdiv_host PRIVATE SUBDIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# subdiv bench reports the build type and the commit it was configured at.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE subdiv_commit OUTPUT_STRIP_TRAILING_WHITESPACE
-                RESULT_VARIABLE subdiv_commit_result ERROR_QUIET)
-if(NOT subdiv_commit_result EQUAL 0 OR subdiv_commit STREQUAL "")
-  set(subdiv_commit unknown)
-endif()
+# subdiv bench reports the build type and the commit it was built from (commit.hpp, written at
+# every build by cmake/WriteCommit.cmake).
+set(subdiv_commit_header ${CMAKE_CURRENT_BINARY_DIR}/generated/commit.hpp)
+add_custom_target(subdiv_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${subdiv_commit_header}
+          -P ${PROJECT_SOURCE_DIR}/cmake/WriteCommit.cmake
+  BYPRODUCTS ${subdiv_commit_header}
+  COMMENT "Recording the commit for subdiv bench" VERBATIM)
+add_dependencies(subdiv_host subdiv_commit)
+target_include_directories(subdiv_host PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(subdiv_build_type "${CMAKE_BUILD_TYPE}")
 if(subdiv_build_type STREQUAL "")
   set(subdiv_build_type "$<CONFIG>")
 endif()
 set_source_files_properties(bench_command.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SUBDIV_COMMIT=\"${subdiv_commit}\";SUBDIV_BUILD_TYPE=\"${subdiv_build_type}\"")
+  "SUBDIV_BUILD_TYPE=\"${subdiv_build_type}\"")
 add_executable(subdiv main.cpp)
 target_link_libraries(subdiv PRIVATE subdiv_host subdiv_warnings)
 install(TARGETS subdiv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

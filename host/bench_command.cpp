@@ -22,6 +22,7 @@
 
 #include "bench_cases.hpp"
 #include "commands.hpp"
+#include "commit.hpp"  // SUBDIV_COMMIT, generated at build time
 #include "host_ceilings.hpp"
 #include "host_error.hpp"
 #include "json_field.hpp"
@@ -30,9 +31,6 @@
 #include "subdiv/reference.hpp"
 #include "subdiv/tolerance.hpp"
 
-#ifndef SUBDIV_COMMIT
-#define SUBDIV_COMMIT "unknown"
-#endif
 #ifndef SUBDIV_BUILD_TYPE
 #define SUBDIV_BUILD_TYPE "unknown"
 #endif
