@@ -42,67 +42,51 @@ CurveBatch batch_for(std::mt19937_64& rng, const MaskCase& c, int count, double 
   return batch;
 }
 
-class GpuMask : public GpuTest, public ::testing::WithParamInterface<Precision> {};
-
-TEST_P(GpuMask, RandomBatchesMatchReference) {
-  const Precision precision = GetParam();
-  // Both kernels: the plain one small jobs get, and the unrolled one (threshold 0).
-  for (const char* unroll_from : {"1000000000", "0"})
-    for (const MaskCase& c : mask_cases()) {
-      ScopedEnv unroll("SUBDIV_UNROLL_FROM", unroll_from);
-      for (double centre : {0.0, 1.0e4}) {
-        const std::uint64_t seed = fresh_seed();
-        SCOPED_TRACE(seed_note(seed) + ", " + c.scheme.name + ", dim " + std::to_string(c.dim) +
-                     ", levels " + std::to_string(c.levels) + ", centre " + std::to_string(centre) +
-                     ", unrolled from " + unroll_from + " points");
-        std::mt19937_64 rng(seed);
-        const CurveBatch input = batch_for(rng, c, 7, centre);
-        RefineOptions options;
-        options.levels = c.levels;
-        options.precision = precision;
-        options.all_levels = true;
-        const CurveResult gpu_result = gpu().refine(c.scheme, input, options);
-        const auto cpu = reference::refine_curves(c.scheme, input, c.levels, true);
-        ASSERT_EQ(gpu_result.levels.size(), static_cast<std::size_t>(c.levels) + 1);
-        for (int l = 0; l <= c.levels; ++l) {
-          const CurveBatch& g = gpu_result.levels[l];
-          ASSERT_EQ(g.offsets, cpu[l].offsets) << "level " << l;
-          const double tol = tolerance(precision, l, c.scheme.growth(), max_abs(input.coords));
-          EXPECT_LE(max_abs_diff(g.coords, cpu[l].coords), tol) << "level " << l;
+class GpuMask : public GpuTest, public ::testing::WithParamInterface<Precision> {
+ protected:
+  // Every mask case on both kernels (the plain one small jobs get, and the unrolled one:
+  // threshold 0), on data near 0 and far from it, against the reference: every level with
+  // `all_levels`, else the last (the only one a job with fused levels returns).
+  void match_reference(bool all_levels) {
+    const Precision precision = GetParam();
+    for (const char* unroll_from : {"1000000000", "0"})
+      for (const MaskCase& c : mask_cases()) {
+        if (!all_levels && c.levels < 2) continue;  // nothing to fuse
+        ScopedEnv unroll("SUBDIV_UNROLL_FROM", unroll_from);
+        for (double centre : {0.0, 1.0e4}) {
+          const std::uint64_t seed = fresh_seed();
+          SCOPED_TRACE(seed_note(seed) + ", " + c.scheme.name + ", dim " + std::to_string(c.dim) +
+                       ", levels " + std::to_string(c.levels) + ", centre " +
+                       std::to_string(centre) + ", unrolled from " + unroll_from + " points");
+          std::mt19937_64 rng(seed);
+          const CurveBatch input = batch_for(rng, c, 7, centre);
+          RefineOptions options;
+          options.levels = c.levels;
+          options.precision = precision;
+          options.all_levels = all_levels;
+          const CurveResult gpu_result = gpu().refine(c.scheme, input, options);
+          const auto cpu = reference::refine_curves(c.scheme, input, c.levels, all_levels);
+          ASSERT_EQ(gpu_result.levels.size(), cpu.size());
+          for (std::size_t i = 0; i < cpu.size(); ++i) {
+            const int l = all_levels ? static_cast<int>(i) : c.levels;
+            ASSERT_EQ(gpu_result.levels[i].offsets, cpu[i].offsets) << "level " << l;
+            // A two-level mask's sums round like two levels' (its growth is at most growth^2).
+            const double tol = tolerance(precision, l, c.scheme.growth(), max_abs(input.coords));
+            EXPECT_LE(max_abs_diff(gpu_result.levels[i].coords, cpu[i].coords), tol)
+                << "level " << l;
+          }
         }
       }
-    }
-}
+  }
+};
+
+TEST_P(GpuMask, RandomBatchesMatchReference) { match_reference(true); }
 
 // Pairs of levels fused into one dispatch (the two-level mask, four outputs per input) on both
-// kernels: the last level (the only one a fused job returns) against the reference. Odd level
-// counts make their first level alone.
+// kernels. Odd level counts make their first level alone.
 TEST_P(GpuMask, FusedPairsMatchReference) {
-  const Precision precision = GetParam();
   ScopedEnv fuse("SUBDIV_FUSE_MASKS", "1");
-  for (const char* unroll_from : {"1000000000", "0"})
-    for (const MaskCase& c : mask_cases()) {
-      if (c.levels < 2) continue;
-      ScopedEnv unroll("SUBDIV_UNROLL_FROM", unroll_from);
-      for (double centre : {0.0, 1.0e4}) {
-        const std::uint64_t seed = fresh_seed();
-        SCOPED_TRACE(seed_note(seed) + ", " + c.scheme.name + ", dim " + std::to_string(c.dim) +
-                     ", levels " + std::to_string(c.levels) + ", centre " + std::to_string(centre) +
-                     ", unrolled from " + unroll_from + " points");
-        std::mt19937_64 rng(seed);
-        const CurveBatch input = batch_for(rng, c, 7, centre);
-        RefineOptions options;
-        options.levels = c.levels;
-        options.precision = precision;
-        const CurveResult gpu_result = gpu().refine(c.scheme, input, options);
-        const auto cpu = reference::refine_curves(c.scheme, input, c.levels);
-        ASSERT_EQ(gpu_result.levels.size(), 1u);
-        ASSERT_EQ(gpu_result.last().offsets, cpu[0].offsets);
-        // The two-level mask's sums round like two levels' (its growth is at most growth^2).
-        const double tol = tolerance(precision, c.levels, c.scheme.growth(), max_abs(input.coords));
-        EXPECT_LE(max_abs_diff(gpu_result.last().coords, cpu[0].coords), tol);
-      }
-    }
+  match_reference(false);
 }
 
 TEST_P(GpuMask, LastLevelOnlyByDefault) {
