@@ -262,9 +262,14 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
     }
     recording.levels.push_back(std::move(level));
   }
-  // The job's default pipeline only matters when it records no dispatch (levels = 0).
-  const Kernel& any = pipelines[0][0] ? *pipelines[0][0] : pipeline(0, true);
-  job->recorded_ = std::make_unique<RecordedJob>(context_, any, set, recording);
+  // The job's default pipeline only matters when it records no dispatch (levels = 0): any one
+  // already created (a job of fused pairs alone never creates the one-level step's), else one.
+  const Kernel* any = nullptr;
+  for (const auto& step : pipelines)
+    for (const Kernel* k : step)
+      if (k && !any) any = k;
+  if (!any) any = &pipeline(0, true);
+  job->recorded_ = std::make_unique<RecordedJob>(context_, *any, set, recording);
   job->scalar_bytes_ = S;
   job->dim_ = plan.dim;
   job->closed_ = input.closed;
