@@ -43,6 +43,7 @@ if(SUBDIV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(bench/micro)
 
 # The CMake package: find_package(subdiv) + target_link_libraries(app subdiv::engine).
 include(CMakePackageConfigHelpers)
