@@ -169,6 +169,15 @@ TEST(GpuStaging, StagingPathMatchesDirectPath) {
   for (std::size_t l = 0; l < cpu.size(); ++l)
     EXPECT_LE(max_abs_diff(result.levels[l].coords, cpu[l].coords),
               tolerance(Precision::F32, static_cast<int>(l), 1.0, max_abs(input.coords)));
+  {
+    // What a discrete GPU does with a large job: the unrolled kernel, levels fused in pairs.
+    ScopedEnv unroll("SUBDIV_UNROLL_FROM", "0");
+    ScopedEnv fuse("SUBDIV_FUSE_MASKS", "1");
+    options.all_levels = false;
+    const CurveBatch last = staged.refine(scheme, input, options).last();
+    EXPECT_LE(max_abs_diff(last.coords, cpu.back().coords),
+              tolerance(Precision::F32, 5, 1.0, max_abs(input.coords)));
+  }
   const ValidationReport report = staged.validation_report();
   EXPECT_EQ(report.errors + report.warnings, 0)
       << (report.messages.empty() ? "" : report.messages[0]);
