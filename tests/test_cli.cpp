@@ -899,6 +899,19 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
     EXPECT_NE(r.out.find("output: 11 points as csv"), std::string::npos) << r.out;
     EXPECT_EQ(names_in(dir), std::vector<std::string>{"spec.json"});
   }
+  {
+    // Levels fused in pairs (forced here; large jobs and GPUs fuse by themselves): the level
+    // between a pair is marked, with no bytes and no dispatch.
+    const CliResult fused = run_cli({"refine", "spec.json", "-o", "out.csv", "--dry-run"}, dir,
+                                    {"SUBDIV_FUSE_MASKS=1"});
+    ASSERT_EQ(fused.exit_code, 0) << fused.err;
+    const std::vector<std::string> lines = lines_of(fused.out);
+    ASSERT_GE(lines.size(), 6u) << fused.out;
+    EXPECT_NE(lines[3].find("0 B           0         1  (fused: made with the next level"),
+              std::string::npos)
+        << lines[3];
+    EXPECT_EQ(lines[4].find("fused"), std::string::npos) << lines[4];
+  }
   // Within a small memory limit the plan is streamed: whole up to a split level, then chunks.
   write_file(dir / "deep.json", curve_spec(kCubic, "[[0],[10],[20],[30],[40]]", true, 14));
   const CliResult streamed =

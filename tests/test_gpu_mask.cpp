@@ -244,10 +244,13 @@ TEST_F(GpuTest, SummaryDescribesTheJobWithoutRunningIt) {
     if (fuse == std::string("0")) {
       EXPECT_EQ(summary.levels[1].dispatches, 1u);
       EXPECT_GE(summary.levels[1].bytes, 7u * 2 * 4);
+      EXPECT_FALSE(summary.levels[1].fused);
     } else {  // the level between a fused pair: never dispatched alone, never held
       EXPECT_EQ(summary.levels[1].dispatches, 0u);
       EXPECT_EQ(summary.levels[1].bytes, 0u);
+      EXPECT_TRUE(summary.levels[1].fused);
     }
+    EXPECT_FALSE(summary.levels[2].fused);
     EXPECT_EQ(summary.levels[2].dispatches, 1u);
     EXPECT_GE(summary.levels[2].bytes, 11u * 2 * 4);
     EXPECT_GT(summary.device_bytes, 0u);

@@ -349,8 +349,8 @@ class Refiner::Impl {
                                       fuse_levels(scheme, curves, options, false));
       JobSummary summary = summary_base(plan.device_bytes);
       for (const MaskLevelPlan& lp : plan.levels)
-        summary.levels.push_back(
-            {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.chunks.size(), 1});
+        summary.levels.push_back({lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes,
+                                  lp.chunks.size(), 1, !lp.stored});
       summary.chunk_points = plan.levels.back().points;
       summary.stream_peak_bytes = peak.total;
       return for_backend(summary, dim);
@@ -398,7 +398,7 @@ class Refiner::Impl {
                                       ? lp.device_pieces * static_cast<std::uint64_t>(lp.tuple) *
                                             plan.dim * plan.scalar_bytes
                                       : 0,
-                                  lp.chunks.size(), 1});
+                                  lp.chunks.size(), 1, !lp.stored});
       summary.chunk_points = plan.levels.back().pieces * r;
       summary.stream_peak_bytes = peak.total;
       return for_backend(summary, dim);
