@@ -177,8 +177,13 @@ TEST(IfsPlan, GroupsAndChunks) {
   EXPECT_EQ(plan.group, 2);  // 2 triangles of 6 floats fill 3 vec4s
   EXPECT_EQ(plan.levels[0].device_pieces, 8u);
   for (std::size_t l = 0; l < plan.levels.size(); ++l) {
-    EXPECT_EQ(plan.levels[l].pieces, 7u * static_cast<std::uint64_t>(std::pow(3, l)));
-    EXPECT_EQ(plan.levels[l].device_pieces, 8u * static_cast<std::uint64_t>(std::pow(3, l)));
+    const auto pieces = 7u * static_cast<std::uint64_t>(std::pow(3, l));
+    EXPECT_EQ(plan.levels[l].pieces, pieces);
+    // Only the last group pads: a level holds the children of its parents in whole groups
+    // (7 * 3^(l-1) rounded up to even, times 3), not the padding's whole subtree (8 * 3^l).
+    if (l > 0) {
+      EXPECT_EQ(plan.levels[l].device_pieces, (pieces / 3 + 1) * 3) << "level " << l;
+    }
   }
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
     std::uint64_t next = 0;
@@ -189,7 +194,7 @@ TEST(IfsPlan, GroupsAndChunks) {
                 limits.max_binding_bytes);
       next += c.parent_count;
     }
-    EXPECT_EQ(next, plan.levels[l - 1].device_pieces);
+    EXPECT_EQ(next, plan.levels[l - 1].pieces + 1) << "level " << l;  // odd: one padding parent
   }
   EXPECT_EQ(plan_ifs(IfsScheme::bezier(15), PieceBatch{2, 16, std::vector<double>(32, 0.0)}, 2,
                      Precision::F32, PlanLimits{})

@@ -469,9 +469,13 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
         plan.two_levels = *two_levels;
     }
   }
+  // Each level is made by whole groups of parents: the real ones and, in the last group, up to
+  // group - 1 from the padding after them (zeros in the input, then the children of padding),
+  // whose children are stored past the level's pieces. Only the last group pads: the padding's
+  // own descendants are not refined further (one root in groups of two would otherwise make a
+  // second, phantom tree as large as the real one).
   const std::uint64_t group = static_cast<std::uint64_t>(std::max(plan.group, 1));
   std::uint64_t pieces = batch.piece_count();
-  std::uint64_t device_pieces = round_up(pieces, group);
   std::uint64_t bytes =
       round_up(plan.slots.size() * 4, 256) + round_up(scheme.rows.size() * plan.scalar_bytes, 256);
   for (int level = 0; level <= levels; ++level) {
@@ -486,18 +490,23 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
         throw CapacityError("level " + std::to_string(level) + " would hold more than 2^64 bytes",
                             std::numeric_limits<std::uint64_t>::max());
       pieces *= m;
-      device_pieces *= m;  // still whole groups
     }
     lp.pieces = pieces;
-    lp.device_pieces = device_pieces;
     lp.tuple = static_cast<int>(r);
-    if (plan.indexed && level == levels) {
-      // An indexed mesh's last level: per piece of the level it is made from, the distinct
-      // new points of the scheme that makes it (the two-level scheme's when fused).
+    if (level == 0) {
+      lp.device_pieces = round_up(pieces, group);
+    } else {
+      // What the level's dispatches write: the children of whole groups of parents.
       const IfsLevelPlan& from = plan.levels[static_cast<std::size_t>(lp.from)];
-      lp.pieces = from.pieces;
-      lp.device_pieces = from.device_pieces;
-      lp.tuple = level - lp.from == 2 ? plan.two_levels->row_count() : plan.row_count;
+      const std::uint64_t parents = round_up(from.pieces, group);
+      lp.device_pieces = parents * (level - lp.from == 2 ? m * m : m);
+      if (plan.indexed && level == levels) {
+        // An indexed mesh's last level: per piece of the level it is made from, the distinct
+        // new points of the scheme that makes it (the two-level scheme's when fused).
+        lp.pieces = from.pieces;
+        lp.device_pieces = parents;
+        lp.tuple = level - lp.from == 2 ? plan.two_levels->row_count() : plan.row_count;
+      }
     }
     const auto tuple = static_cast<std::uint64_t>(lp.tuple);
     if (lp.stored) {
@@ -527,7 +536,7 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
     const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
     if (cap < 1)
       throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
-    const std::uint64_t parents = plan.group > 0 ? in.device_pieces : in.pieces;
+    const std::uint64_t parents = plan.group > 0 ? round_up(in.pieces, group) : in.pieces;
     for (std::uint64_t first = 0; first < parents; first += cap)
       lp.chunks.push_back({first, std::min(cap, parents - first)});
   }
