@@ -31,14 +31,6 @@ double max_abs(const std::vector<double>& values) {
   return m;
 }
 
-// The largest difference to the reference, or a negative number when the sizes differ.
-double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return -1;
-  double m = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
-  return m;
-}
-
 // A prepared job, checked once, with the logical bytes of one run.
 struct Case {
   std::unique_ptr<PreparedJob> job;
@@ -58,6 +50,19 @@ struct Registry {
 Registry& registry() {
   static Registry instance;
   return instance;
+}
+
+// Why a job's result may not be timed: it differs from the reference's by more than the
+// float32 tolerance of `levels` levels (or in size); empty when it does not.
+std::string compare(const std::vector<double>& got, const std::vector<double>& want, int levels,
+                    double growth, const std::vector<double>& input) {
+  if (got.size() != want.size()) return "the result has the wrong size";
+  double diff = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) diff = std::max(diff, std::abs(got[i] - want[i]));
+  const double tol = tolerance(Precision::F32, levels, growth, max_abs(input));
+  if (diff <= tol) return {};
+  return "differs from the reference by " + std::to_string(diff) + " (tolerance " +
+         std::to_string(tol) + ")";
 }
 
 std::vector<double> random_coords(std::size_t count, std::uint64_t seed) {
@@ -83,13 +88,9 @@ Case& mask_case(int degree, int levels, int dim, bool closed) {
   options.levels = levels;
   c.job = std::make_unique<PreparedJob>(registry().refiner.prepare(scheme, input, options));
   c.job->run();
-  const CurveBatch got = c.job->curves().last();
-  const CurveBatch want = reference::refine_curves(scheme, input, levels).back();
-  const double diff = max_diff(got.coords, want.coords);
-  const double tol = tolerance(Precision::F32, levels, scheme.growth(), max_abs(input.coords));
-  if (diff < 0 || diff > tol)
-    c.error = "differs from the reference by " + std::to_string(diff) + " (tolerance " +
-              std::to_string(tol) + ")";
+  c.error = compare(c.job->curves().last().coords,
+                    reference::refine_curves(scheme, input, levels).back().coords, levels,
+                    scheme.growth(), input.coords);
   std::uint64_t before = n;
   for (int l = 1; l <= levels; ++l) {
     const auto after = static_cast<std::uint64_t>(closed ? 2 * before : 2 * before - degree);
@@ -100,7 +101,7 @@ Case& mask_case(int degree, int levels, int dim, bool closed) {
   return c;
 }
 
-// One root piece of `scheme` (random corners), refined `levels` times.
+// `roots` random root pieces of `scheme`, refined `levels` times.
 Case& ifs_case(const std::string& name, const IfsScheme& scheme, int levels, int roots) {
   auto& cases = registry().ifs;
   if (auto it = cases.find(name); it != cases.end()) return it->second;
@@ -113,13 +114,9 @@ Case& ifs_case(const std::string& name, const IfsScheme& scheme, int levels, int
   options.levels = levels;
   c.job = std::make_unique<PreparedJob>(registry().refiner.prepare(scheme, input, options));
   c.job->run();
-  const PieceBatch got = c.job->pieces().last();
-  const PieceBatch want = reference::refine_pieces(scheme, input, levels).back();
-  const double diff = max_diff(got.coords, want.coords);
-  const double tol = tolerance(Precision::F32, levels, scheme.growth(), max_abs(input.coords));
-  if (diff < 0 || diff > tol)
-    c.error = "differs from the reference by " + std::to_string(diff) + " (tolerance " +
-              std::to_string(tol) + ")";
+  c.error = compare(c.job->pieces().last().coords,
+                    reference::refine_pieces(scheme, input, levels).back().coords, levels,
+                    scheme.growth(), input.coords);
   const double per_piece = static_cast<double>(scheme.tuple_size) * 2 * 4;
   double pieces = roots;
   for (int l = 1; l <= levels; ++l) {
