@@ -879,8 +879,10 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
   const fs::path dir = temp_dir();
   write_file(dir / "spec.json", curve_spec(kCubic, "[[0],[10],[20],[30],[40]]", false, 2));
   for (const std::string backend : {"vulkan", "cpu"}) {
+    // Level by level (as a job this small is on lavapipe), whatever the environment says.
     const CliResult r =
-        run_cli({"refine", "spec.json", "-o", "out.csv", "--dry-run", "--backend", backend}, dir);
+        run_cli({"refine", "spec.json", "-o", "out.csv", "--dry-run", "--backend", backend}, dir,
+                {"SUBDIV_FUSE_MASKS=0"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::vector<std::string> lines = lines_of(r.out);
     ASSERT_GE(lines.size(), 6u) << r.out;
