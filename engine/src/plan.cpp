@@ -223,11 +223,9 @@ MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim) {
   MaskWindow w;
   const int A = alignment_for(dim);
   int pre = 0, arity = 2;
-  w.fast = true;
   for (const MaskStep& step : steps) {
     pre = std::max(pre, step.pre);
     arity = std::max(arity, step.arity);
-    w.fast = w.fast && step.support() <= SUBDIV_MASK_MAX_FAST_SUPPORT;
   }
   w.alignment = A;
   // A closed curve's blocks make outputs m = -P .. O+Q-1 (P = ghost_before, Q = ghost_after;
@@ -392,12 +390,12 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;
   check_total(bytes, limits);
-  // Every level counts, stored or not, as in the choice the chunks of a stream take.
+  // Every level counts, stored or not, as in the choice the chunks of a stream take; a fused
+  // step is there only if it is short enough to unroll (fusable_mask), so the scheme's support
+  // decides.
   std::uint64_t outputs = 0;
-  int support = 0;
-  for (const MaskStep& step : plan.steps) support = std::max(support, step.support());
   for (std::size_t l = 1; l < plan.levels.size(); ++l) outputs += plan.levels[l].points;
-  plan.unrolled = unroll_mask_kernel(support, outputs);
+  plan.unrolled = unroll_mask_kernel(plan.support, outputs);
   return plan;
 }
 

@@ -68,7 +68,6 @@ struct MaskWindow {
   int ghost_after = 0;   // BLOCK: what the next level's last window reads past the curve
   int open_before = 16;  // >= A*alignment - 1: an open curve's first block's early outputs
   int lead_in = 16;      // >= alignment + max(pre): an open first curve's first window
-  bool fast = true;      // every step's K <= SUBDIV_MASK_MAX_FAST_SUPPORT: the unrolled kernel
 };
 MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <optional>
+#include <type_traits>
 
 #include "plan.hpp"
 #include "streamer.hpp"
@@ -174,22 +175,7 @@ class Refiner::Impl {
       result.levels = reference::refine_curves(scheme, curves, options.levels, options.all_levels);
       return result;
     }
-    std::optional<PreparedJob> job;
-    try {
-      job.emplace(prepare(scheme, curves, options, false));
-    } catch (const CapacityError&) {
-      // Too large for the device at once: refined in chunks into one batch, if that fits.
-      const std::uint64_t bytes = result_bytes(scheme, curves, options);
-      if (options.all_levels || bytes > host_memory(options)) throw;
-      Collector<CurveBatch> collector;
-      stream(scheme, curves, options, collector, bytes);
-      collector.batch.closed = curves.closed;
-      CurveResult result;
-      result.levels.push_back(std::move(collector.batch));
-      return result;
-    }
-    last_timing_ = job->run();
-    return job->curves();
+    return refine_on_device(scheme, curves, options, &PreparedJob::curves);
   }
 
   StreamReport stream(const MaskScheme& scheme, const CurveBatch& curves,
@@ -242,20 +228,7 @@ class Refiner::Impl {
       result.levels = reference::refine_pieces(scheme, pieces, options.levels, options.all_levels);
       return result;
     }
-    std::optional<PreparedJob> job;
-    try {
-      job.emplace(prepare(scheme, pieces, options, false));
-    } catch (const CapacityError&) {
-      const std::uint64_t bytes = result_bytes(scheme, pieces, options);
-      if (options.all_levels || bytes > host_memory(options)) throw;
-      Collector<PieceBatch> collector;
-      stream(scheme, pieces, options, collector, bytes);
-      PieceResult result;
-      result.levels.push_back(std::move(collector.batch));
-      return result;
-    }
-    last_timing_ = job->run();
-    return job->pieces();
+    return refine_on_device(scheme, pieces, options, &PreparedJob::pieces);
   }
 
   StreamReport stream(const IfsScheme& scheme, const PieceBatch& pieces,
@@ -430,6 +403,28 @@ class Refiner::Impl {
   }
 
  private:
+  // refine() on Vulkan: the job prepared and run whole, or, when it is too large for the device
+  // at once, refined in chunks into one batch if that fits in memory. `last` reads the result.
+  template <typename Scheme, typename Batch, typename Result>
+  Result refine_on_device(const Scheme& scheme, const Batch& batch, const RefineOptions& options,
+                          Result (PreparedJob::*last)() const) {
+    std::optional<PreparedJob> job;
+    try {
+      job.emplace(prepare(scheme, batch, options, false));
+    } catch (const CapacityError&) {
+      const std::uint64_t bytes = result_bytes(scheme, batch, options);
+      if (options.all_levels || bytes > host_memory(options)) throw;
+      Collector<Batch> collector;
+      stream(scheme, batch, options, collector, bytes);
+      if constexpr (std::is_same_v<Batch, CurveBatch>) collector.batch.closed = batch.closed;
+      Result result;
+      result.levels.push_back(std::move(collector.batch));
+      return result;
+    }
+    last_timing_ = job->run();
+    return ((*job).*last)();
+  }
+
   static void check_stream(const RefineOptions& options) {
     if (options.all_levels)
       throw InputError("all_levels: a streamed job delivers its last level only");
