@@ -1,9 +1,11 @@
-# subdiv_embed_shaders(TARGET NAME SOURCES a.comp ... VARIANTS f32 f64)
-# Compiles every compute shader once per precision variant with glslangValidator into a C array
-# header in the build tree, and generates embedded_shaders.cpp, a table the engine looks kernels
-# up in by name. Nothing is read from disk at run time and no SPIR-V is committed.
+# subdiv_embed_shaders(TARGET NAME SOURCES a.comp ... [WORDS64 a.comp ...] INCLUDES ...)
+# Compiles every compute shader once per precision variant (f32, and f64 with SUBDIV_F64) and
+# the WORDS64 ones once more as f32w (float32 moved in 64-bit words, SUBDIV_WORDS64; see
+# shaders/words.glsl) with glslangValidator into a C array header in the build tree, and
+# generates embedded_shaders.cpp, a table the engine looks kernels up in by name
+# (mask_level_f32w). Nothing is read from disk at run time and no SPIR-V is committed.
 function(subdiv_embed_shaders)
-  cmake_parse_arguments(ARG "" "TARGET" "SOURCES;INCLUDES" ${ARGN})
+  cmake_parse_arguments(ARG "" "TARGET" "SOURCES;WORDS64;INCLUDES" ${ARGN})
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)
   file(MAKE_DIRECTORY ${out_dir})
   set(headers)
@@ -11,9 +13,15 @@ function(subdiv_embed_shaders)
   set(table_code "")
   foreach(src IN LISTS ARG_SOURCES)
     get_filename_component(stem ${src} NAME_WE)
-    foreach(variant f32 f64)
+    set(variants f32 f64)
+    if(src IN_LIST ARG_WORDS64)
+      list(APPEND variants f32w)
+    endif()
+    foreach(variant IN LISTS variants)
       if(variant STREQUAL "f64")
         set(defines -DSUBDIV_F64=1)
+      elseif(variant STREQUAL "f32w")
+        set(defines -DSUBDIV_WORDS64=1)
       else()
         set(defines)
       endif()

@@ -365,13 +365,19 @@ Verification verify_pieces(const IfsScheme& scheme, const PieceBatch& input, con
 
 // ---- one case -------------------------------------------------------------------------------
 
+// The fastest of a set of ceiling shaders.
+struct BestShader {
+  std::string name;
+  double gbps = 0;       // by GPU time where the device has timestamps
+  double wall_gbps = 0;  // by wall time
+};
+
 struct Ceilings {
   HostCeilings host;
   std::vector<DeviceCeiling> device;
   std::uint64_t bytes = 0;
-  std::string best_shader;
-  double best_shader_gbps = 0;       // by GPU time where the device has timestamps
-  double best_shader_wall_gbps = 0;  // by wall time
+  BestShader best;       // of every copy and expand shader: the bar cases are held to
+  BestShader best_vec4;  // of those that move vec4s as four floats
   bool best_by_gpu = false;
   double copy_buffer_gbps = 0;
 };
@@ -385,10 +391,11 @@ struct CaseResult {
   std::uint64_t pieces = 0;  // IFS
   double bytes_moved = 0;
   std::uint64_t device_bytes = 0;
+  std::string kernel;  // the device kernel of its levels, as JobSummary::kernel
   int runs = 0;
   Spread wall;
   double gpu_ms = 0;
-  std::optional<double> mpts, gbps, ratio_copy, ratio_memcpy, speedup;
+  std::optional<double> mpts, gbps, ratio_copy, ratio_vec4, ratio_memcpy, speedup;
   Verification verification;
   bool timed() const { return status == "ok"; }
 };
@@ -415,9 +422,14 @@ void fill_rates(CaseResult& r, const Ceilings& ceilings) {
   r.mpts = static_cast<double>(r.points) / (ms * 1e3);
   r.gbps = r.bytes_moved / (ms * 1e6);
   const bool by_gpu = r.gpu_ms > 0 && ceilings.best_by_gpu;
-  const double copy = by_gpu ? ceilings.best_shader_gbps : ceilings.best_shader_wall_gbps;
   const double gbps_for_copy = by_gpu ? *r.gbps : r.bytes_moved / (r.wall.median * 1e6);
-  if (copy > 0) r.ratio_copy = gbps_for_copy / copy;
+  auto ratio = [&](const BestShader& best) -> std::optional<double> {
+    const double copy = by_gpu ? best.gbps : best.wall_gbps;
+    if (copy > 0) return gbps_for_copy / copy;
+    return std::nullopt;
+  };
+  r.ratio_copy = ratio(ceilings.best);
+  r.ratio_vec4 = ratio(ceilings.best_vec4);
   if (ceilings.host.memcpy_all_cores_gbps > 0)
     r.ratio_memcpy = *r.gbps / ceilings.host.memcpy_all_cores_gbps;
 }
@@ -448,6 +460,7 @@ void verify_then_time(Refiner& refiner, const BenchCase& c, const Scheme& scheme
   options.indexed = c.form == "indexed";
   PreparedJob job = refiner.prepare(scheme, input, options);
   r.device_bytes = job.device_bytes();
+  r.kernel = refiner.summarize(scheme, input, options).kernel;
   job.run();
   r.verification = verify(job);
   if (!r.verification.ok) {
@@ -712,7 +725,7 @@ CaseResult run_case(Refiner& refiner, const BenchCase& c, const BenchCommand& co
   } else {
     r.mpts = static_cast<double>(r.points) / (r.wall.median * 1e3);
   }
-  if (c.kind == CaseKind::Latency) r.ratio_copy = r.ratio_memcpy = std::nullopt;
+  if (c.kind == CaseKind::Latency) r.ratio_copy = r.ratio_vec4 = r.ratio_memcpy = std::nullopt;
   if (r.verification.cpu_ms > 0 && r.wall.median > 0)
     r.speedup = r.verification.cpu_ms / r.wall.median;
   return r;
@@ -735,11 +748,14 @@ Ceilings measure(Refiner& refiner, bool quick, int runs) {
       continue;
     }
     const double g = any_gpu ? d.gpu_gbps : d.gbps;
-    if (g > c.best_shader_gbps) {
-      c.best_shader_gbps = g;
-      c.best_shader = d.name;
+    for (BestShader* best : {&c.best, d.access == "vec4" ? &c.best_vec4 : nullptr}) {
+      if (!best) continue;
+      if (g > best->gbps) {
+        best->gbps = g;
+        best->name = d.name;
+      }
+      best->wall_gbps = std::max(best->wall_gbps, d.gbps);
     }
-    c.best_shader_wall_gbps = std::max(c.best_shader_wall_gbps, d.gbps);
   }
   return c;
 }
@@ -775,9 +791,9 @@ std::vector<Column> columns(int name_width) {
           {"prec", 4, true},          {"wall ms", 9, false},
           {"min-max ms", 17, false},  {"gpu ms", 9, false},
           {"Mpts/s", 8, false},       {"GB/s", 6, false},
-          {"xcopy", 5, false},        {"xmemcpy", 7, false},
-          {"cpu ms", 9, false},       {"speed-up", 8, false},
-          {"verified", 8, true}};
+          {"xcopy", 5, false},        {"xvec4", 5, false},
+          {"xmemcpy", 7, false},      {"cpu ms", 9, false},
+          {"speed-up", 8, false},     {"verified", 8, true}};
 }
 
 void print_row(std::FILE* out, const std::vector<Column>& cols,
@@ -818,6 +834,7 @@ std::vector<std::string> row_cells(const CaseResult& r) {
           timed ? sig3(r.mpts) : "-",
           timed ? sig3(r.gbps) : "-",
           timed ? fixed(r.ratio_copy, 2) : "-",
+          timed ? fixed(r.ratio_vec4, 2) : "-",
           timed ? fixed(r.ratio_memcpy, 2) : "-",
           cpu,
           timed ? sig3(r.speedup) : "-",
@@ -859,7 +876,9 @@ json case_json(const CaseResult& r) {
                        : json(nullptr);
   j["bytes_moved"] = r.bytes_moved;
   j["device_bytes"] = r.device_bytes;
+  j["kernel"] = r.kernel.empty() ? json(nullptr) : json(r.kernel);
   j["ratio_to_copy_shader"] = timed ? optional_number(r.ratio_copy) : json(nullptr);
+  j["ratio_to_vec4_copy_shader"] = timed ? optional_number(r.ratio_vec4) : json(nullptr);
   j["ratio_to_memcpy"] = timed ? optional_number(r.ratio_memcpy) : json(nullptr);
   j["cpu_ms"] = positive(r.verification.cpu_ms, timed);
   j["cpu_ms_estimated"] = r.verification.cpu_estimated;
@@ -877,9 +896,12 @@ json ceilings_json(const Ceilings& c) {
   j["memcpy_all_cores_gbps"] = c.host.memcpy_all_cores_gbps;
   j["memcpy_threads"] = c.host.threads;
   j["copy_buffer_gbps"] = c.copy_buffer_gbps;
-  j["copy_shader_gbps"] = c.best_shader_gbps;
-  j["copy_shader_wall_gbps"] = c.best_shader_wall_gbps;
-  j["copy_shader_best"] = c.best_shader;
+  j["copy_shader_gbps"] = c.best.gbps;
+  j["copy_shader_wall_gbps"] = c.best.wall_gbps;
+  j["copy_shader_best"] = c.best.name;
+  j["copy_shader_vec4_gbps"] = c.best_vec4.gbps;
+  j["copy_shader_vec4_wall_gbps"] = c.best_vec4.wall_gbps;
+  j["copy_shader_vec4_best"] = c.best_vec4.name;
   j["copy_shader_by"] = c.best_by_gpu ? "gpu" : "wall";
   j["source_bytes"] = c.bytes;
   for (const DeviceCeiling& d : c.device) {
@@ -962,9 +984,10 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
     else
       std::fprintf(out, "  %-32s %8.2f\n", d.name.c_str(), d.gbps);
   }
-  std::fprintf(out, "  best copy shader: %s, %.2f GB/s by %s time\n\n",
-               ceilings.best_shader.c_str(), ceilings.best_shader_gbps,
-               ceilings.best_by_gpu ? "GPU" : "wall");
+  std::fprintf(out, "  best copy shader: %s, %.2f GB/s by %s time (of vec4s: %s, %.2f)\n\n",
+               ceilings.best.name.c_str(), ceilings.best.gbps,
+               ceilings.best_by_gpu ? "GPU" : "wall", ceilings.best_vec4.name.c_str(),
+               ceilings.best_vec4.gbps);
 
   int name_width = 4;
   for (const BenchCase* c : cases)
@@ -986,7 +1009,8 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
       "\nwall: submit to fence (latency: the Refiner::refine call; cli: process start to "
       "exit), median of %d runs after a warm-up; Mpts/s and GB/s from the median GPU "
       "time where there are timestamps, else wall; GB/s counts the logical bytes every "
-      "level reads and writes; xcopy: to the best copy shader (%s time); xmemcpy: to "
+      "level reads and writes; xcopy: to the best copy shader (%s time), of any access "
+      "width; xvec4: to the best that moves vec4s as four floats; xmemcpy: to "
       "memcpy on %u threads; cpu ms: the double-precision CPU reference, one run of the "
       "whole job (~: estimated from 1/16 of the job, sampled cases); speed-up: cpu ms / wall ms; "
       "full: every output point checked against the reference within "

@@ -29,6 +29,7 @@ int run_devices(std::FILE* out) {
     std::fprintf(out, "  driver:                   %s\n", d.driver.c_str());
     std::fprintf(out, "  api version:              %s\n", d.api_version.c_str());
     std::fprintf(out, "  float64:                  %s\n", d.float64 ? "yes" : "no");
+    std::fprintf(out, "  int64:                    %s\n", d.int64 ? "yes" : "no");
     std::fprintf(out, "  host-visible memory:      %s\n", d.host_visible ? "yes" : "no");
     std::fprintf(out, "  subgroup size:            %u\n", d.subgroup_size);
     std::fprintf(out, "  max storage buffer range: %s\n",

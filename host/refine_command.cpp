@@ -92,6 +92,7 @@ void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOp
                  static_cast<unsigned long long>(summary.chunk_points));
   std::fprintf(out, "%s: %s\n", refiner.device() ? "device memory" : "memory",
                format_bytes(static_cast<double>(summary.device_bytes)).c_str());
+  if (!summary.kernel.empty()) std::fprintf(out, "kernel: %s\n", summary.kernel.c_str());
   if (summary.stream_peak_bytes > 0)
     std::fprintf(out, "peak memory: %s, results and input included (limit %s)\n",
                  format_bytes(static_cast<double>(summary.stream_peak_bytes)).c_str(),

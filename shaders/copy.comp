@@ -1,13 +1,15 @@
 #version 450
-// Ceiling kernel for benchmarks: copies vec4s, PER per invocation, either strided by the
-// workgroup (lanes touch neighbouring vec4s) or as a contiguous chunk per lane.
+// Ceiling kernel for benchmarks: copies VEC4s (vec4, vec4 as 64-bit words, or dvec4 in the
+// f32, f32w and f64 variants), PER per invocation, either strided by the workgroup (lanes
+// touch neighbouring VEC4s) or as a contiguous chunk per lane.
+#extension GL_GOOGLE_include_directive : require
+#include "scalar.glsl"
+#include "words.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint PER = 1;
 layout(constant_id = 2) const uint CONTIGUOUS = 0;
 
-layout(push_constant) uniform Push { uint count; } p;  // vec4s in this dispatch
-layout(std430, set = 0, binding = 0) readonly buffer Src { vec4 src[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer Dst { vec4 dst[]; };
+layout(push_constant) uniform Push { uint count; } p;  // VEC4s in this dispatch
 
 void main() {
   const uint lanes = gl_WorkGroupSize.x;
@@ -15,6 +17,6 @@ void main() {
   for (uint k = 0u; k < PER; ++k) {
     const uint i = CONTIGUOUS != 0u ? group_base + gl_LocalInvocationID.x * PER + k
                                     : group_base + k * lanes + gl_LocalInvocationID.x;
-    if (i < p.count) dst[i] = src[i];
+    if (i < p.count) store_vec4(i, load_vec4(i));
   }
 }

@@ -11,6 +11,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "scalar.glsl"
+#include "words.glsl"
 #include "kernel_params.h"
 
 layout(local_size_x_id = 0) in;
@@ -221,8 +222,6 @@ const int IN_SCALARS = GROUP * R * DIM;
 const int OUT_SCALARS = GROUP * OUTS * DIM;
 
 layout(push_constant) uniform Push { IfsUnrolledParams p; };
-layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer Out { VEC4 out_vecs[]; };
 
 SCALAR weight(int i) {
   switch (i) { case 0: return W0; case 1: return W1; case 2: return W2; case 3: return W3; case 4: return W4; case 5: return W5; case 6: return W6; case 7: return W7; case 8: return W8; case 9: return W9; case 10: return W10; case 11: return W11; case 12: return W12; case 13: return W13; case 14: return W14; case 15: return W15; case 16: return W16; case 17: return W17; case 18: return W18; case 19: return W19; case 20: return W20; case 21: return W21; case 22: return W22; case 23: return W23; case 24: return W24; case 25: return W25; case 26: return W26; case 27: return W27; case 28: return W28; case 29: return W29; case 30: return W30; case 31: return W31; case 32: return W32; case 33: return W33; case 34: return W34; case 35: return W35; case 36: return W36; case 37: return W37; case 38: return W38; case 39: return W39; case 40: return W40; case 41: return W41; case 42: return W42; case 43: return W43; case 44: return W44; case 45: return W45; case 46: return W46; case 47: return W47; case 48: return W48; case 49: return W49; case 50: return W50; case 51: return W51; case 52: return W52; case 53: return W53; case 54: return W54; case 55: return W55; case 56: return W56; case 57: return W57; case 58: return W58; case 59: return W59; case 60: return W60; case 61: return W61; case 62: return W62; case 63: return W63; case 64: return W64; case 65: return W65; case 66: return W66; case 67: return W67; case 68: return W68; case 69: return W69; case 70: return W70; case 71: return W71; case 72: return W72; case 73: return W73; case 74: return W74; case 75: return W75; case 76: return W76; case 77: return W77; case 78: return W78; case 79: return W79; case 80: return W80; case 81: return W81; case 82: return W82; case 83: return W83; case 84: return W84; case 85: return W85; case 86: return W86; case 87: return W87; case 88: return W88; case 89: return W89; case 90: return W90; case 91: return W91; case 92: return W92; case 93: return W93; case 94: return W94; case 95: return W95; case 96: return W96; case 97: return W97; case 98: return W98; case 99: return W99; case 100: return W100; case 101: return W101; case 102: return W102; case 103: return W103; case 104: return W104; case 105: return W105; case 106: return W106; case 107: return W107; case 108: return W108; case 109: return W109; case 110: return W110; case 111: return W111; case 112: return W112; case 113: return W113; case 114: return W114; case 115: return W115; case 116: return W116; case 117: return W117; case 118: return W118; case 119: return W119; case 120: return W120; case 121: return W121; case 122: return W122; case 123: return W123; case 124: return W124; case 125: return W125; case 126: return W126; default: return W127; }
@@ -239,7 +238,7 @@ void main() {
 
   VEC4 parents[IN_SCALARS / 4];
   const uint in_at = (first * uint(IN_SCALARS) - p.in_base) / 4u;
-  [[unroll]] for (int v = 0; v < IN_SCALARS / 4; ++v) parents[v] = in_vecs[in_at + uint(v)];
+  [[unroll]] for (int v = 0; v < IN_SCALARS / 4; ++v) parents[v] = load_vec4(in_at + uint(v));
 
   SCALAR rows[GROUP * ROWS * DIM];
   [[unroll]] for (int t = 0; t < GROUP; ++t)
@@ -261,5 +260,5 @@ void main() {
         children[o / 4][o % 4] = rows[(t * ROWS + slot(s)) * DIM + d];
       }
   const uint out_at = (first * uint(OUT_SCALARS) - p.out_base) / 4u;
-  [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) out_vecs[out_at + uint(v)] = children[v];
+  [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) store_vec4(out_at + uint(v), children[v]);
 }

@@ -14,6 +14,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "scalar.glsl"
+#include "words.glsl"
 #include "kernel_params.h"
 
 layout(local_size_x_id = 0) in;
@@ -53,8 +54,6 @@ const int BLOCK_VECS = BLOCK * DIM / 4;
 
 layout(push_constant) uniform Push { MaskLevelParams p; };
 
-layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer Out { VEC4 out_vecs[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Table { uint table[]; };
 layout(std430, set = 0, binding = 2) readonly buffer TableRecords { uvec4 records[]; };
 layout(std430, set = 0, binding = 3) readonly buffer BlockCurves { uint block_curve[]; };
@@ -89,7 +88,7 @@ SCALAR coefficient(int e) {
 void unrolled_block(uint window, uint target) {
   VEC4 w[WINDOW_VECS];
   const uint first_in = (window * uint(DIM) - p.in_base) / 4u;
-  [[unroll]] for (int v = 0; v < WINDOW_VECS; ++v) w[v] = in_vecs[first_in + uint(v)];
+  [[unroll]] for (int v = 0; v < WINDOW_VECS; ++v) w[v] = load_vec4(first_in + uint(v));
   VEC4 r[BLOCK_VECS];
   [[unroll]] for (int v = 0; v < BLOCK_VECS; ++v) r[v] = VEC4(0);
   [[unroll]] for (int k = 0; k < BLOCK; ++k) {
@@ -104,7 +103,7 @@ void unrolled_block(uint window, uint target) {
     }
   }
   const uint first_out = (target * uint(DIM) - p.out_base) / 4u;
-  [[unroll]] for (int v = 0; v < BLOCK_VECS; ++v) out_vecs[first_out + uint(v)] = r[v];
+  [[unroll]] for (int v = 0; v < BLOCK_VECS; ++v) store_vec4(first_out + uint(v), r[v]);
 }
 
 // The same block one output and one coefficient at a time, for long masks.

@@ -39,6 +39,13 @@ foreach(name test_gpu_ifs test_gpu_stream)
                        "SUBDIV_FUSE_IFS=1;SUBDIV_FUSE_MASKS=1")
 endforeach()
 
+# The mask and IFS suites once more with float32 moved as vec4s of four floats, the access
+# GPUs get (on CPU devices the kernels move 64-bit words; test_gpu_words compares the two).
+foreach(name test_gpu_mask test_gpu_ifs)
+  add_test(NAME ${name}.vec4 COMMAND ${name})
+  set_tests_properties(${name}.vec4 PROPERTIES ENVIRONMENT SUBDIV_WORDS64=0)
+endforeach()
+
 # find_package(subdiv) from an installed tree, building and running examples/api.
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
          -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)

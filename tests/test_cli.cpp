@@ -211,6 +211,7 @@ TEST(Devices, ListsLavapipe) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("llvmpipe"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("float64:                  yes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("int64:                    yes"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("max storage buffer range: 128.0 MiB (134217728 bytes)"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("default: device "), std::string::npos);
@@ -898,6 +899,11 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
               backend == "cpu" ? "0         1" : "1         1")
         << lines[3];
     EXPECT_EQ(r.out.find("streamed:"), std::string::npos) << r.out;
+    // The kernel, on the device only: float32 on a CPU device moves 64-bit words where it can.
+    if (backend == "cpu")
+      EXPECT_EQ(r.out.find("kernel:"), std::string::npos) << r.out;
+    else
+      EXPECT_TRUE(subdiv::test::HasSubstr(r.out, "kernel: mask_level_f32")) << r.out;
     EXPECT_NE(r.out.find("output: 11 points as csv"), std::string::npos) << r.out;
     EXPECT_EQ(names_in(dir), std::vector<std::string>{"spec.json"});
   }

@@ -36,10 +36,14 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["device"].is_string());
   for (const char* key : {"memcpy_gbps", "memcpy_all_cores_gbps", "copy_buffer_gbps",
-                          "copy_shader_gbps", "expand_shader_1to2_gbps"}) {
+                          "copy_shader_gbps", "copy_shader_vec4_gbps", "expand_shader_1to2_gbps",
+                          "copy_shader_4_u64x2_strided_gbps", "copy_shader_4_dvec4_strided_gbps"}) {
     ASSERT_TRUE(j["ceilings"].contains(key)) << key;
     EXPECT_GT(j["ceilings"][key].get<double>(), 0.0) << key;
   }
+  // The bar is the best of every access width; the vec4 one is a part of it.
+  EXPECT_GE(j["ceilings"]["copy_shader_gbps"].get<double>(),
+            j["ceilings"]["copy_shader_vec4_gbps"].get<double>());
   ASSERT_EQ(j["cases"].size(), 1u);
   const nlohmann::json& c = j["cases"][0];
   for (const char* key : {"name",
@@ -73,12 +77,15 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_EQ(c["precision"], "f32");
   EXPECT_EQ(c["verified"], true);
   EXPECT_EQ(c["verification"], "full");
+  EXPECT_EQ(c["kernel"], "mask_level_f32w");  // lavapipe: float32 moved in 64-bit words
   EXPECT_EQ(c["runs"], 2);
   // A closed curve doubles every level: 65536 control points give 2^20 points at L = 4.
   EXPECT_EQ(c["points"], 1u << 20);
-  for (const char* key : {"wall_ms", "wall_ms_min", "wall_ms_max", "mpts_per_s", "gbps",
-                          "ratio_to_copy_shader", "ratio_to_memcpy", "cpu_ms", "speedup"})
+  for (const char* key :
+       {"wall_ms", "wall_ms_min", "wall_ms_max", "mpts_per_s", "gbps", "ratio_to_copy_shader",
+        "ratio_to_vec4_copy_shader", "ratio_to_memcpy", "cpu_ms", "speedup"})
     EXPECT_GT(c[key].get<double>(), 0.0) << key;
+  EXPECT_GE(c["ratio_to_vec4_copy_shader"].get<double>(), c["ratio_to_copy_shader"].get<double>());
   EXPECT_LE(c["wall_ms_min"].get<double>(), c["wall_ms"].get<double>());
   EXPECT_LE(c["wall_ms"].get<double>(), c["wall_ms_max"].get<double>());
   EXPECT_LE(c["max_error"].get<double>(), c["tolerance"].get<double>());

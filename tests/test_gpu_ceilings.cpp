@@ -1,5 +1,6 @@
 // The benchmark ceilings run cleanly under validation (bindings within range, group counts
-// within limits, even when those limits are lowered) and report positive throughputs.
+// within limits, even when those limits are lowered) and report positive throughputs, for
+// every access width the device can do.
 #include <gtest/gtest.h>
 
 #include "test_support.hpp"
@@ -11,7 +12,18 @@ TEST_F(GpuTest, CeilingsAreMeasuredWithinTheDeviceLimits) {
   const ScopedEnv range("SUBDIV_MAX_STORAGE_RANGE", "1M");
   const ScopedEnv groups("SUBDIV_MAX_WORKGROUP_COUNT", "100");
   const std::vector<DeviceCeiling> ceilings = gpu().measure_ceilings(8u << 20, 3);
-  ASSERT_EQ(ceilings.size(), 8u);
+  // Per access: copies of 1, 4 and 16 per invocation, strided and contiguous, and the expand
+  // shader; then vkCmdCopyBuffer.
+  std::vector<std::string> accesses = {"vec4"};
+  if (gpu().device()->int64) accesses.push_back("u64x2");
+  if (gpu().device()->float64) accesses.push_back("dvec4");
+  ASSERT_EQ(ceilings.size(), 7 * accesses.size() + 1);
+  for (std::size_t a = 0; a < accesses.size(); ++a) {
+    EXPECT_EQ(ceilings[7 * a + 2].name, "copy_shader_4_" + accesses[a] + "_strided");
+    EXPECT_EQ(ceilings[7 * a + 6].name,
+              a == 0 ? std::string("expand_shader_1to2") : "expand_shader_1to2_" + accesses[a]);
+    for (std::size_t i = 7 * a; i < 7 * a + 7; ++i) EXPECT_EQ(ceilings[i].access, accesses[a]);
+  }
   for (const DeviceCeiling& c : ceilings) {
     std::printf("[ ceiling  ] %-32s %7.2f GB/s\n", c.name.c_str(), c.gbps);
     EXPECT_GT(c.gbps, 0.0) << c.name;

@@ -321,6 +321,7 @@ class Refiner::Impl {
       const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options),
                                       fuse_levels(scheme, curves, options, false));
       JobSummary summary = summary_base(plan.device_bytes);
+      if (vulkan_) summary.kernel = vulkan_->kernel_name(plan);
       for (const MaskLevelPlan& lp : plan.levels)
         summary.levels.push_back({lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes,
                                   lp.chunks.size(), 1, !lp.stored});
@@ -365,6 +366,7 @@ class Refiner::Impl {
       const IfsPlan plan = plan_pieces(scheme, pieces, options.levels, precision, limits(options),
                                        options, fuse_levels(scheme, pieces, options, false));
       JobSummary summary = summary_base(plan.device_bytes);
+      if (vulkan_) summary.kernel = vulkan_->kernel_name(plan);
       for (const IfsLevelPlan& lp : plan.levels)
         summary.levels.push_back({lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
                                   lp.stored

@@ -16,6 +16,7 @@ struct DeviceInfo {
   std::string driver;         // driverName + driverInfo, e.g. "llvmpipe (Mesa 22.3.6 ...)"
   std::string api_version;    // e.g. "1.3.230"
   bool float64 = false;       // shaderFloat64
+  bool int64 = false;         // shaderInt64 (float32 kernels may move 64-bit words)
   bool host_visible = false;  // a DEVICE_LOCAL memory type is also HOST_VISIBLE and COHERENT
   std::uint32_t subgroup_size = 0;
   std::uint64_t max_storage_buffer_range = 0;

@@ -73,6 +73,10 @@ struct JobSummary {
   std::vector<Level> levels;       // the input first
   std::uint64_t device_bytes = 0;  // everything the job allocates on the device (CPU: in memory)
   std::string device;              // the device it would run on ("CPU reference" on the CPU)
+  // The kernel its levels run on the device, e.g. "mask_level_f32w" (f32w: float32 moved in
+  // 64-bit words, on CPU devices), "ifs_unrolled_f32", "ifs_level_f64"; empty on the CPU and
+  // for streamed jobs.
+  std::string kernel;
   // Streaming (Refiner::stream): how the job is cut, and the memory it holds at its peak. When
   // streamed, levels past the split list their logical bytes (points x dim x scalar) and
   // device_bytes is the largest of the split level's and the chunks' device jobs.
@@ -147,6 +151,7 @@ class PreparedJob {
 // bytes read plus the bytes written.
 struct DeviceCeiling {
   std::string name;     // "copy_shader_4_vec4_contiguous", "expand_shader", "copy_buffer", ...
+  std::string access;   // of a shader: "vec4", "u64x2" (vec4s as 64-bit words), "dvec4"
   double gbps = 0;      // from the median wall time of the runs
   double gpu_gbps = 0;  // from the median timestamp interval (0 without timestamps)
 };

@@ -46,8 +46,18 @@ void store_u32(void* target, const std::vector<std::uint32_t>& values) {
   std::memcpy(target, values.data(), values.size() * 4);
 }
 
-std::string variant(const std::string& kernel, std::size_t scalar_bytes) {
-  return kernel + (scalar_bytes == 8 ? "_f64" : "_f32");
+// The embedded kernel for a precision; `words64`: the float32 one that moves 64-bit words,
+// where the kernel has one (see VulkanBackend::words64).
+std::string variant(const std::string& kernel, std::size_t scalar_bytes, bool words64 = false) {
+  if (scalar_bytes == 8) return kernel + "_f64";
+  return kernel + (words64 ? "_f32w" : "_f32");
+}
+
+// Moving 64-bit words pays on CPU devices only (shaders/words.glsl); SUBDIV_WORDS64 overrides.
+bool use_words64(const DeviceInfo& device) {
+  if (!device.int64) return false;
+  if (const char* env = std::getenv("SUBDIV_WORDS64"); env && *env) return std::string(env) != "0";
+  return device.type == "cpu";
 }
 
 }  // namespace
@@ -59,6 +69,16 @@ VulkanBackend::VulkanBackend(const RefinerOptions& options) : context_(options) 
   else if (options.pipeline_cache_dir != "-")
     dir = options.pipeline_cache_dir;
   cache_ = std::make_unique<PipelineCacheFile>(context_.physical(), context_.device(), dir);
+  words64_ = use_words64(context_.info());
+}
+
+std::string VulkanBackend::kernel_name(const MaskPlan& plan) const {
+  return variant("mask_level", plan.scalar_bytes, words64_);
+}
+
+std::string VulkanBackend::kernel_name(const IfsPlan& plan) const {
+  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_)
+                        : variant("ifs_level", plan.scalar_bytes);
 }
 
 PlanLimits VulkanBackend::limits() const { return PlanLimits::from_device(context_.info()); }
@@ -171,7 +191,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   // Per step (one level, a fused pair), two pipelines: one reads a batch's curves from the
   // table, one takes a single curve's record from push constants. Each is created (compiled)
   // only if some dispatch uses it.
-  const std::string name = variant("mask_level", plan.scalar_bytes);
+  const std::string name = kernel_name(plan);
   std::vector<std::array<const Kernel*, 2>> pipelines(plan.steps.size(), {nullptr, nullptr});
   auto pipeline = [&](int step, bool batch) -> const Kernel& {
     const Kernel*& k = pipelines[static_cast<std::size_t>(step)][batch];
@@ -307,24 +327,24 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
                                                   const PieceBatch& input, bool all_levels) {
   const PlanLimits lim = limits();
   const bool unrolled = plan.group > 0;
-  const Kernel& k =
-      unrolled ? kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
-                        sizeof(gpu::IfsUnrolledParams), ifs_specialization(plan, scheme, false))
-               : kernel(variant("ifs_level", plan.scalar_bytes), 4, sizeof(gpu::IfsLevelParams));
+  const std::string name = kernel_name(plan);
+  const std::uint32_t bindings = unrolled ? 2 : 4;
+  const std::uint32_t push =
+      unrolled ? sizeof(gpu::IfsUnrolledParams) : sizeof(gpu::IfsLevelParams);
+  const Kernel& k = unrolled ? kernel(name, bindings, push, ifs_specialization(plan, scheme, false))
+                             : kernel(name, bindings, push);
   // An indexed mesh's last level: the same kernel storing each parent's rows once (of the
   // two-level scheme when that level is made by a fused pair).
   const int last_level = static_cast<int>(plan.levels.size()) - 1;
   const bool last_pair = last_level - plan.levels.back().from == 2;
   const IfsScheme& last_scheme = last_pair ? *plan.two_levels : scheme;
-  const Kernel* rows_kernel = plan.indexed ? &kernel(variant("ifs_unrolled", plan.scalar_bytes), 2,
-                                                     sizeof(gpu::IfsUnrolledParams),
-                                                     ifs_specialization(plan, last_scheme, true))
-                                           : nullptr;
+  const Kernel* rows_kernel =
+      plan.indexed ? &kernel(name, bindings, push, ifs_specialization(plan, last_scheme, true))
+                   : nullptr;
   // Fused pairs of levels: the same kernel specialised with the two-level scheme.
   const Kernel* pair_kernel =
       plan.two_levels
-          ? &kernel(variant("ifs_unrolled", plan.scalar_bytes), 2, sizeof(gpu::IfsUnrolledParams),
-                    ifs_specialization(plan, *plan.two_levels, false))
+          ? &kernel(name, bindings, push, ifs_specialization(plan, *plan.two_levels, false))
           : nullptr;
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);

@@ -77,6 +77,14 @@ class VulkanBackend {
   // A kernel by embedded name, created on first use through the pipeline cache.
   const Kernel& kernel(const std::string& name, std::uint32_t bindings, std::uint32_t push_bytes,
                        const Specialization& constants = {});
+  // Whether float32 jobs use the kernels that move 64-bit words (shaders/words.glsl): on CPU
+  // devices with shaderInt64, where that halves llvmpipe's per-component accesses;
+  // SUBDIV_WORDS64=0 or 1 overrides (1 still needs shaderInt64).
+  bool words64() const { return words64_; }
+  // The embedded kernel a plan's levels run, e.g. "mask_level_f32w" (f32w: float32 in 64-bit
+  // words, f32, f64), "ifs_unrolled_f32w", "ifs_level_f64".
+  std::string kernel_name(const MaskPlan& plan) const;
+  std::string kernel_name(const IfsPlan& plan) const;
 
  private:
   Context context_;
@@ -84,6 +92,7 @@ class VulkanBackend {
   std::map<std::string, Kernel> kernels_;
   MemoryPool pool_;  // after the kernels: destroyed before them, with the device still there
   bool reuse_ = false;
+  bool words64_ = false;
 };
 
 }  // namespace subdiv::vk

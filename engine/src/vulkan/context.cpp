@@ -142,6 +142,7 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
   info.driver = std::string(driver.driverName) + " (" + driver.driverInfo + ")";
   info.api_version = version_string(properties.properties.apiVersion);
   info.float64 = features.shaderFloat64 == VK_TRUE;
+  info.int64 = features.shaderInt64 == VK_TRUE;
   info.subgroup_size = subgroup.subgroupSize;
   info.max_storage_buffer_range = limits.maxStorageBufferRange;
   info.max_workgroup_count_x = limits.maxComputeWorkGroupCount[0];
@@ -258,6 +259,7 @@ Context::Context(const RefinerOptions& options) : counter_(std::make_unique<Vali
   queue.pQueuePriorities = &priority;
   VkPhysicalDeviceFeatures enabled{};
   enabled.shaderFloat64 = info_.float64 ? VK_TRUE : VK_FALSE;
+  enabled.shaderInt64 = info_.int64 ? VK_TRUE : VK_FALSE;
   VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   device_info.queueCreateInfoCount = 1;
   device_info.pQueueCreateInfos = &queue;

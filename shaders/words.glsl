@@ -1,0 +1,31 @@
+// The kernels' level buffers (bindings 0 and 1) and how a VEC4 moves in and out of them.
+//
+// Every kernel reads and writes whole VEC4s. The float32 variant built with SUBDIV_WORDS64
+// (kernels named *_f32w) moves each vec4 as two 64-bit words instead of four 32-bit ones:
+// the bits and the addresses are the same, only the access is wider. On llvmpipe, which turns
+// every component of a buffer access into a scalar load or store of its own for each lane,
+// that halves the accesses (a copy shader: 11 -> 15 GB/s); GPUs coalesce either way, so the
+// engine uses it on CPU devices (VulkanBackend::words64). It needs shaderInt64.
+// Include it before any declaration: it may enable an extension.
+#if defined(SUBDIV_WORDS64) && !defined(SUBDIV_F64)
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+
+layout(std430, set = 0, binding = 0) readonly buffer In { u64vec2 in_words[]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Out { u64vec2 out_words[]; };
+
+vec4 load_vec4(uint i) {
+  const u64vec2 w = in_words[i];
+  return vec4(uintBitsToFloat(unpackUint2x32(w.x)), uintBitsToFloat(unpackUint2x32(w.y)));
+}
+
+void store_vec4(uint i, vec4 v) {
+  out_words[i] = u64vec2(packUint2x32(floatBitsToUint(v.xy)), packUint2x32(floatBitsToUint(v.zw)));
+}
+#else
+layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
+layout(std430, set = 0, binding = 1) writeonly buffer Out { VEC4 out_vecs[]; };
+
+VEC4 load_vec4(uint i) { return in_vecs[i]; }
+
+void store_vec4(uint i, VEC4 v) { out_vecs[i] = v; }
+#endif

@@ -1,0 +1,133 @@
+// Float32 kernels that move each vec4 as two 64-bit words (the f32w variants, used on CPU
+// devices) compute exactly what the vec4 ones do: the same bits, the same addresses, only a
+// wider access. Each job runs on two devices' worth of Refiners, SUBDIV_WORDS64=1 and =0, and
+// the results must agree bit for bit (and be what the reference says, within tolerance).
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+#include <string>
+
+#include "subdiv/reference.hpp"
+#include "subdiv/tolerance.hpp"
+#include "test_support.hpp"
+
+namespace subdiv::test {
+namespace {
+
+// A validated Refiner made while SUBDIV_WORDS64 has the given value.
+std::unique_ptr<Refiner> refiner_with_words64(const char* value) {
+  ScopedEnv words("SUBDIV_WORDS64", value);
+  RefinerOptions options;
+  options.validation = true;
+  options.pipeline_cache_dir = "-";
+  return std::make_unique<Refiner>(options);
+}
+
+class Words64 : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    wide_ = refiner_with_words64("1").release();
+    narrow_ = refiner_with_words64("0").release();
+  }
+  static void TearDownTestSuite() {
+    delete wide_;
+    delete narrow_;
+  }
+  void TearDown() override {
+    for (Refiner* r : {wide_, narrow_}) {
+      const ValidationReport report = r->validation_report();
+      EXPECT_EQ(report.errors + report.warnings, 0)
+          << (report.messages.empty() ? "" : report.messages[0]);
+    }
+  }
+  // The float32 kernel's suffix the device gets when asked for 64-bit words.
+  static std::string wide_suffix() { return wide_->device()->int64 ? "_f32w" : "_f32"; }
+
+  static Refiner* wide_;
+  static Refiner* narrow_;
+};
+Refiner* Words64::wide_ = nullptr;
+Refiner* Words64::narrow_ = nullptr;
+
+TEST_F(Words64, TheVariableChoosesTheKernel) {
+  CurveBatch curve;
+  curve.add_curve(std::vector<double>{0, 0, 1, 0, 1, 1, 0, 1}, true);
+  RefineOptions options;
+  options.levels = 3;
+  EXPECT_EQ(wide_->summarize(MaskScheme::bspline(3), curve, options).kernel,
+            "mask_level" + wide_suffix());
+  EXPECT_EQ(narrow_->summarize(MaskScheme::bspline(3), curve, options).kernel, "mask_level_f32");
+  std::mt19937_64 rng(1);
+  const PieceBatch triangle = random_pieces(rng, 2, 3, 1);
+  EXPECT_EQ(wide_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
+            "ifs_unrolled" + wide_suffix());
+  EXPECT_EQ(narrow_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
+            "ifs_unrolled_f32");
+  if (wide_->device()->float64) {  // float64 data is already moved in 64-bit components
+    options.precision = Precision::F64;
+    EXPECT_EQ(wide_->summarize(MaskScheme::bspline(3), curve, options).kernel, "mask_level_f64");
+  }
+}
+
+TEST_F(Words64, MaskKernelsAgreeBitForBit) {
+  // The unrolled kernel (every job, threshold 0), one level at a time and in fused pairs.
+  ScopedEnv unroll("SUBDIV_UNROLL_FROM", "0");
+  const MaskScheme schemes[] = {MaskScheme::bspline(1), MaskScheme::bspline(3),
+                                MaskScheme::bspline(5), MaskScheme::four_point()};
+  for (const char* fuse : {"0", "1"}) {
+    ScopedEnv fusion("SUBDIV_FUSE_MASKS", fuse);
+    for (const MaskScheme& scheme : schemes)
+      for (int dim = 1; dim <= 4; ++dim) {
+        if (scheme.name != "bspline degree 3" && dim % 2 == 1)
+          continue;  // fewer pipelines to compile
+        const std::uint64_t seed = fresh_seed();
+        SCOPED_TRACE(seed_note(seed) + ", " + scheme.name + ", dim " + std::to_string(dim) +
+                     ", SUBDIV_FUSE_MASKS=" + fuse);
+        std::mt19937_64 rng(seed);
+        const CurveBatch input =
+            random_curves(rng, dim, 5, scheme.support() - 1, 200, 0.5, 0.0, 1.0);
+        RefineOptions options;
+        options.levels = 1 + static_cast<int>(rng() % 5);
+        const CurveBatch wide = wide_->refine(scheme, input, options).last();
+        const CurveBatch narrow = narrow_->refine(scheme, input, options).last();
+        ASSERT_EQ(wide.offsets, narrow.offsets);
+        EXPECT_EQ(wide.coords, narrow.coords);  // exactly: doubles from identical floats
+        const auto cpu = reference::refine_curves(scheme, input, options.levels, false);
+        EXPECT_LE(
+            max_abs_diff(wide.coords, cpu.back().coords),
+            tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
+      }
+  }
+}
+
+TEST_F(Words64, IfsKernelsAgreeBitForBit) {
+  const IfsScheme schemes[] = {IfsScheme::sierpinski(), IfsScheme::four_thirds(true),
+                               IfsScheme::bezier(3)};
+  for (const char* fuse : {"0", "1"}) {
+    ScopedEnv fusion("SUBDIV_FUSE_IFS", fuse);
+    for (const IfsScheme& scheme : schemes)
+      for (int dim = 1; dim <= 3; ++dim) {
+        // Fewer pipelines to compile: the fused four maps take seconds on lavapipe.
+        if (dim != 2 && (scheme.map_count() > 3 || fuse == std::string("1"))) continue;
+        const std::uint64_t seed = fresh_seed();
+        SCOPED_TRACE(seed_note(seed) + ", " + scheme.name + ", dim " + std::to_string(dim) +
+                     ", SUBDIV_FUSE_IFS=" + fuse);
+        std::mt19937_64 rng(seed);
+        const PieceBatch input =
+            random_pieces(rng, dim, scheme.tuple_size, 1 + static_cast<int>(rng() % 9));
+        RefineOptions options;
+        options.levels = 1 + static_cast<int>(rng() % 5);
+        const PieceBatch wide = wide_->refine(scheme, input, options).last();
+        const PieceBatch narrow = narrow_->refine(scheme, input, options).last();
+        EXPECT_EQ(wide.coords, narrow.coords);
+        const auto cpu = reference::refine_pieces(scheme, input, options.levels);
+        EXPECT_LE(
+            max_abs_diff(wide.coords, cpu.back().coords),
+            tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
+      }
+  }
+}
+
+}  // namespace
+}  // namespace subdiv::test
