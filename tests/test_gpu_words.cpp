@@ -64,6 +64,10 @@ TEST_F(Words64, TheVariableChoosesTheKernel) {
             "ifs_unrolled" + wide_suffix());
   EXPECT_EQ(narrow_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
             "ifs_unrolled_f32");
+  options.indexed = true;  // an indexed mesh keeps four floats a vec4 (measured faster)
+  EXPECT_EQ(wide_->summarize(IfsScheme::four_thirds(true), triangle, options).kernel,
+            "ifs_unrolled_f32");
+  options.indexed = false;
   if (wide_->device()->float64) {  // float64 data is already moved in 64-bit components
     options.precision = Precision::F64;
     EXPECT_EQ(wide_->summarize(MaskScheme::bspline(3), curve, options).kernel, "mask_level_f64");

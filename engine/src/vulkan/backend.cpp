@@ -77,7 +77,9 @@ std::string VulkanBackend::kernel_name(const MaskPlan& plan) const {
 }
 
 std::string VulkanBackend::kernel_name(const IfsPlan& plan) const {
-  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_)
+  // An indexed mesh keeps vec4s of four floats: in 64-bit words the four maps' indexed job took
+  // 9.3-9.7 ms against 8.3-8.8 (L = 11), where the stacked one gains (9.1-9.7 against 10.5-10.9).
+  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_ && !plan.indexed)
                         : variant("ifs_level", plan.scalar_bytes);
 }
 
