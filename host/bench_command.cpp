@@ -967,6 +967,8 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
   std::fprintf(out, "subdiv bench%s: %s [%s, %s], %s build, commit %s\n",
                command.quick ? " --quick" : "", device.name.c_str(), device.type.c_str(),
                device.driver.c_str(), SUBDIV_BUILD_TYPE, SUBDIV_COMMIT);
+  const HostProcessor processor = describe_host_processor();
+  std::fprintf(out, "host: %s\n", to_string(processor).c_str());
   std::fflush(out);
 
   const Ceilings ceilings = measure(refiner, command.quick, command.runs);
@@ -1054,6 +1056,10 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
     j["build_type"] = SUBDIV_BUILD_TYPE;
     j["commit"] = SUBDIV_COMMIT;
     j["version"] = subdiv::version();
+    j["host_cpu"] = processor.name;
+    j["host_cpu_family"] = processor.family;
+    j["host_cpu_model"] = processor.model;
+    j["host_threads"] = processor.threads;
     j["quick"] = command.quick;
     j["runs"] = command.runs;
     j["total_s"] = total_s;

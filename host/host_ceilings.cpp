@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -49,6 +52,39 @@ double median_gbps(unsigned char* dst, const unsigned char* src, std::uint64_t b
 }
 
 }  // namespace
+
+HostProcessor describe_host_processor() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  return parse_cpuinfo(cpuinfo, std::max(1u, std::thread::hardware_concurrency()));
+}
+
+HostProcessor parse_cpuinfo(std::istream& cpuinfo, unsigned threads) {
+  HostProcessor p;
+  p.threads = threads;
+  std::string line;
+  while (std::getline(cpuinfo, line) && !line.empty()) {
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = line.substr(0, colon);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    std::string value = line.substr(colon + 1);
+    value.erase(0, value.find_first_not_of(" \t"));
+    try {
+      if (key == "model name" && !value.empty()) p.name = value;
+      if (key == "cpu family") p.family = std::stoi(value);
+      if (key == "model") p.model = std::stoi(value);
+    } catch (const std::exception&) {  // an odd field keeps its default
+    }
+  }
+  return p;
+}
+
+std::string to_string(const HostProcessor& p) {
+  std::string s = p.name;
+  if (p.family >= 0 && p.model >= 0)
+    s += " (family " + std::to_string(p.family) + ", model " + std::to_string(p.model) + ")";
+  return s + ", " + std::to_string(p.threads) + (p.threads == 1 ? " thread" : " threads");
+}
 
 HostCeilings measure_host_memcpy(std::uint64_t bytes, int runs) {
   HostCeilings result;

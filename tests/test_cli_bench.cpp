@@ -1,10 +1,12 @@
 // subdiv bench as a smoke test: one small case through the real program, its table and its
-// JSON; the case list; an unknown case. No timing is checked.
+// JSON; the case list; an unknown case; the host processor it names. No timing is checked.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
+#include "host_ceilings.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -32,9 +34,14 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_NE(r.out.find("1 cases in"), std::string::npos) << r.out;
 
   const nlohmann::json j = nlohmann::json::parse(read_file(dir / "out.json"));
-  for (const char* key : {"device", "driver", "build_type", "commit", "ceilings", "cases"})
+  for (const char* key : {"device", "driver", "build_type", "commit", "host_cpu", "host_cpu_family",
+                          "host_cpu_model", "host_threads", "ceilings", "cases"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["device"].is_string());
+  // The processor, as the header line names it: a CPU driver's speed depends on it.
+  EXPECT_GE(j["host_threads"].get<int>(), 1);
+  EXPECT_NE(j["host_cpu"].get<std::string>(), "");
+  EXPECT_NE(r.out.find("\nhost: " + j["host_cpu"].get<std::string>()), std::string::npos) << r.out;
   for (const char* key : {"memcpy_gbps", "memcpy_all_cores_gbps", "copy_buffer_gbps",
                           "copy_shader_gbps", "copy_shader_vec4_gbps", "expand_shader_1to2_gbps",
                           "copy_shader_4_u64x2_strided_gbps", "copy_shader_4_dvec4_strided_gbps"}) {
@@ -115,6 +122,29 @@ TEST(CliBench, BadRunsIsBadInput) {
   const CliResult r = run_cli({"bench", "--runs", "0"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--runs"), std::string::npos) << r.err;
+}
+
+TEST(BenchHost, ParsesTheFirstProcessorOfCpuinfo) {
+  std::istringstream cpuinfo(
+      "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 1\n"
+      "model name\t: AMD EPYC\nflags\t\t: fpu avx2\n\n"
+      "processor\t: 1\ncpu family\t: 6\nmodel\t\t: 85\nmodel name\t: Other\n");
+  const subdiv::host::HostProcessor p = subdiv::host::parse_cpuinfo(cpuinfo, 2);
+  EXPECT_EQ(p.name, "AMD EPYC");
+  EXPECT_EQ(p.family, 25);
+  EXPECT_EQ(p.model, 1);
+  EXPECT_EQ(to_string(p), "AMD EPYC (family 25, model 1), 2 threads");
+}
+
+TEST(BenchHost, MissingOrOddFieldsKeepTheirDefaults) {
+  std::istringstream cpuinfo("processor\t: 0\ncpu family\t: ?\nmodel name\t: \n");  // e.g. Arm
+  const subdiv::host::HostProcessor p = subdiv::host::parse_cpuinfo(cpuinfo, 1);
+  EXPECT_EQ(p.name, "unknown");
+  EXPECT_EQ(p.family, -1);
+  EXPECT_EQ(p.model, -1);
+  EXPECT_EQ(to_string(p), "unknown, 1 thread");
+  std::istringstream empty("");
+  EXPECT_EQ(to_string(subdiv::host::parse_cpuinfo(empty, 4)), "unknown, 4 threads");
 }
 
 }  // namespace
