@@ -19,24 +19,20 @@ using uint = std::uint32_t;
 
 // One dispatch of a mask level over a run of output blocks of a batch of curves (see
 // engine/src/plan.hpp, MaskWindow, for the layout). Positions index the level buffers; *_base
-// give the scalar at which each binding starts, since bindings begin at aligned offsets. The
-// level's table (one uint buffer) holds at curves_at, per curve, (input point 0's position,
-// output m = 0's position, m0 of block 0 as a signed int, first block), then the mask's bits
-// (at mask_at); a second buffer holds each block's curve.
+// give the element at which each binding starts, since bindings begin at aligned offsets. A
+// batch's dispatch reads each block's window and first output position from a buffer of
+// uvec2s, one per block (one load, computed by the host from MaskBlockGeometry); a dispatch
+// within one curve (long curves: the pipeline is specialised with BATCH = false) reads no
+// buffer but the level's: its blocks' positions grow by BLOCK/A and BLOCK from the first's.
+// The mask's coefficients, for masks too long to unroll, are a third buffer.
 struct MaskLevelParams {
-  uint block_first;  // first output block of this dispatch (index within the level)
-  uint block_count;  // blocks, one per invocation
-  uint in_base;      // scalar index at which the input binding starts
-  uint out_base;     // scalar index at which the output binding starts
-  uint curves_at;    // table entry of the per-curve records
-  uint blocks_base;  // block index at which the block-curve binding starts
-  uint mask_at;      // table entry of the mask (float bits, or a double as two uints)
-  // The record of the dispatch's curve when it works on a single one (long curves): then no
-  // invocation reads the table (the pipeline is specialised with BATCH = false).
-  uint curve_in_start;
-  uint curve_out_origin;
-  uint curve_block_base;  // a signed int
-  uint curve_first_block;
+  uint block_first;   // first output block of this dispatch (index within the level)
+  uint block_count;   // blocks, one per invocation
+  uint in_base;       // scalar index at which the input binding starts
+  uint out_base;      // scalar index at which the output binding starts
+  uint starts_base;   // block index at which the block-start binding starts
+  uint first_window;  // one curve: the first input position of block_first's window
+  uint first_output;  // one curve: block_first's first output position
 };
 
 // One dispatch of an IFS level: every invocation computes one distinct new point (row q of

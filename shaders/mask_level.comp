@@ -10,7 +10,9 @@
 //
 // Why this shape: llvmpipe runs both sides of a branch under lane masks, and the number of
 // per-lane memory operations limits it more than bytes; so the kernel has no data-dependent
-// branch besides the batch's curve search, and uses few, wide loads and stores.
+// branch, and uses few, wide loads and stores. Loads of positions count too: a block's curve
+// and then the curve's record, two dependent loads, made a batch 1.3x slower than the one
+// load of its block's positions (BENCHMARKS.md, entry 22).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "scalar.glsl"
@@ -23,7 +25,7 @@ layout(constant_id = 2) const int K = 4;         // mask length
 layout(constant_id = 3) const int PRE = 2;       // window points before m0/2
 layout(constant_id = 4) const int LOAD = 8;      // window points (whole vec4s)
 layout(constant_id = 5) const bool FAST = true;  // K <= 22: unrolled with the mask below
-layout(constant_id = 6) const bool BATCH = true; // curves from the table, else from push constants
+layout(constant_id = 6) const bool BATCH = true; // block starts from the buffer, else one curve
 layout(constant_id = 7) const int ARITY = 2;     // outputs per input: 2, or 4 for a fused pair
 layout(constant_id = 10) const SCALAR S0 = SCALAR(0);
 layout(constant_id = 11) const SCALAR S1 = SCALAR(0);
@@ -54,9 +56,17 @@ const int BLOCK_VECS = BLOCK * DIM / 4;
 
 layout(push_constant) uniform Push { MaskLevelParams p; };
 
-layout(std430, set = 0, binding = 2) readonly buffer Table { uint table[]; };
-layout(std430, set = 0, binding = 2) readonly buffer TableRecords { uvec4 records[]; };
-layout(std430, set = 0, binding = 3) readonly buffer BlockCurves { uint block_curve[]; };
+// The mask's bits (float, or a double as two uints), for masks too long to unroll.
+layout(std430, set = 0, binding = 2) readonly buffer Mask { uint mask_bits[]; };
+// Per block of a batch: its window's first input position and its first output position; as
+// one 64-bit word where the kernel moves 64-bit words (a load per lane fewer on llvmpipe).
+#ifdef SUBDIV_WORDS64_ENABLED
+layout(std430, set = 0, binding = 3) readonly buffer BlockStarts { uint64_t block_starts[]; };
+uvec2 block_start(uint i) { return unpackUint2x32(block_starts[i]); }
+#else
+layout(std430, set = 0, binding = 3) readonly buffer BlockStarts { uvec2 block_starts[]; };
+uvec2 block_start(uint i) { return block_starts[i]; }
+#endif
 // The same bindings seen as scalars, for masks too long to unroll.
 layout(std430, set = 0, binding = 0) readonly buffer InScalars { SCALAR in_s[]; };
 layout(std430, set = 0, binding = 1) writeonly buffer OutScalars { SCALAR out_s[]; };
@@ -75,10 +85,9 @@ SCALAR s(int e) {
 
 SCALAR coefficient(int e) {
 #ifdef SUBDIV_F64
-  const uint at = p.mask_at + 2u * uint(e);
-  return packDouble2x32(uvec2(table[at], table[at + 1u]));
+  return packDouble2x32(uvec2(mask_bits[2 * e], mask_bits[2 * e + 1]));
 #else
-  return uintBitsToFloat(table[p.mask_at + uint(e)]);
+  return uintBitsToFloat(mask_bits[e]);
 #endif
 }
 
@@ -123,16 +132,15 @@ void generic_block(uint window, uint target) {
 void main() {
   const uint gid = gl_GlobalInvocationID.x;
   if (gid >= p.block_count) return;
-  const uint b = p.block_first + gid;
-
-  uvec4 curve = uvec4(p.curve_in_start, p.curve_out_origin, p.curve_block_base,
-                      p.curve_first_block);
-  if (BATCH)  // the block's curve, then its record: two loads, no search
-    curve = records[p.curves_at / 4u + block_curve[b - p.blocks_base]];
-  // m0 of this block; positions wrap as uints but land inside the curve's slot.
-  const int m0 = int(curve.z) + BLOCK * int(b - curve.w);
-  const uint window = curve.x + uint(m0 / ARITY - PRE);
-  const uint target = curve.y + uint(m0);
+  uint window, target;  // the block's first input position and first output position
+  if (BATCH) {
+    const uvec2 start = block_start(p.block_first + gid - p.starts_base);
+    window = start.x;
+    target = start.y;
+  } else {
+    window = p.first_window + gid * uint(BLOCK / ARITY);
+    target = p.first_output + gid * uint(BLOCK);
+  }
   if (FAST) unrolled_block(window, target);
   else generic_block(window, target);
 }

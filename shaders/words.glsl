@@ -9,6 +9,7 @@
 // Include it before any declaration: it may enable an extension.
 #if defined(SUBDIV_WORDS64) && !defined(SUBDIV_F64)
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#define SUBDIV_WORDS64_ENABLED 1  // for kernels with other buffers to read as 64-bit words
 
 layout(std430, set = 0, binding = 0) readonly buffer In { u64vec2 in_words[]; };
 layout(std430, set = 0, binding = 1) writeonly buffer Out { u64vec2 out_words[]; };

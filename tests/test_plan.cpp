@@ -22,21 +22,45 @@ PlanLimits small_limits(std::uint64_t binding, std::uint32_t groups) {
 }
 
 // Every block of every level is in exactly one chunk, chunks are in order, and each binding
-// fits the limits.
+// fits the limits. Every block's window and outputs (MaskBlockGeometry, what the kernel is
+// given) lie within its chunk's bindings and on the device level, and within a curve they step
+// by BLOCK/A and BLOCK: a single curve's dispatch derives its blocks from the first that way.
 void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   const std::uint64_t point_bytes = plan.dim * plan.scalar_bytes;
+  constexpr std::int64_t B = SUBDIV_MASK_BLOCK;
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
     if (!lp.stored) continue;
+    const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+    const auto in_points =
+        static_cast<std::int64_t>(plan.levels[static_cast<std::size_t>(lp.from)].device_points);
     std::uint64_t next = 0;
+    std::size_t curve = 0, misplaced = 0;
     for (const MaskChunk& c : lp.chunks) {
       EXPECT_EQ(c.block_first, next) << "level " << l;
       next += c.block_count;
       EXPECT_LE(c.in_count * point_bytes + limits.binding_alignment, limits.max_binding_bytes);
       EXPECT_LE(c.out_count * point_bytes + limits.binding_alignment, limits.max_binding_bytes);
       EXPECT_LE((c.block_count + limits.local_size - 1) / limits.local_size, limits.max_groups);
+      const auto in_first = static_cast<std::int64_t>(c.in_first);
+      const auto in_end = in_first + static_cast<std::int64_t>(c.in_count);
+      const auto out_first = static_cast<std::int64_t>(c.out_first);
+      const auto out_end = out_first + static_cast<std::int64_t>(c.out_count);
+      for (std::uint32_t b = c.block_first; b < c.block_first + c.block_count; ++b) {
+        while (b >= lp.blocks[curve + 1]) ++curve;
+        const MaskBlockGeometry g = mask_block_geometry(plan, static_cast<int>(l), curve);
+        const std::uint32_t q = b - lp.blocks[curve];
+        const std::int64_t w = g.window(q), o = g.output(q);
+        const bool inside = w >= in_first && w + step.load <= in_end &&
+                            w + step.load <= in_points && o >= out_first && o + B <= out_end &&
+                            o + B <= static_cast<std::int64_t>(lp.device_points);
+        const bool steps =
+            q == 0 || (w - g.window(q - 1) == B / step.arity && o - g.output(q - 1) == B);
+        if (!inside || !steps) ++misplaced;
+      }
     }
     EXPECT_EQ(next, lp.blocks.back()) << "level " << l;
+    EXPECT_EQ(misplaced, 0u) << "level " << l;
   }
 }
 

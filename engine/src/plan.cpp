@@ -82,20 +82,8 @@ std::uint64_t curve_of_block(const std::vector<std::uint32_t>& blocks, std::uint
       blocks.begin() - 1);
 }
 
-// Where the blocks of one curve read and write (positions in the level buffers).
-struct BlockGeometry {
-  std::int64_t in_start, out_origin, base;  // input point 0, output m = 0, m0 of block 0
-  int arity, pre;
-  std::int64_t window(std::uint64_t q) const {  // first input position of block q's window
-    return in_start + (base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q)) / arity - pre;
-  }
-  std::int64_t output(std::uint64_t q) const {  // first output position of block q
-    return out_origin + base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q);
-  }
-};
-
-BlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, std::size_t c,
-                       bool closed, const MaskStep& step) {
+MaskBlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, std::size_t c,
+                           bool closed, const MaskStep& step) {
   const std::int64_t shift = closed ? 0 : step.shrink();
   return {in.starts[c], out.starts[c] - shift, out.block_base[c], step.arity, step.pre};
 }
@@ -115,12 +103,12 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
   while (c < curves) {
     MaskChunk chunk;
     chunk.block_first = out.blocks[c] + static_cast<std::uint32_t>(q);
-    const BlockGeometry first = geometry(in, out, c, closed[c] != 0, step);
+    const MaskBlockGeometry first = geometry(in, out, c, closed[c] != 0, step);
     const std::int64_t in_first = first.window(q), out_first = first.output(q);
     std::uint64_t blocks = 0;
     // Whole curves while they fit, then as many blocks of the next curve as fit.
     while (c < curves) {
-      const BlockGeometry g = geometry(in, out, c, closed[c] != 0, step);
+      const MaskBlockGeometry g = geometry(in, out, c, closed[c] != 0, step);
       const std::uint64_t n = out.blocks[c + 1] - out.blocks[c];
       // The last block q_end - 1 fits if its window and its outputs stay within one binding.
       auto fits = [&](std::uint64_t q_end) {
@@ -151,7 +139,7 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
     // The chunk's last block and its extents.
     const std::uint64_t last = chunk.block_first + blocks - 1;
     const std::uint64_t c_last = curve_of_block(out.blocks, last);
-    const BlockGeometry g = geometry(in, out, c_last, closed[c_last] != 0, step);
+    const MaskBlockGeometry g = geometry(in, out, c_last, closed[c_last] != 0, step);
     const std::uint64_t q_last = last - out.blocks[c_last];
     chunk.in_first = static_cast<std::uint64_t>(in_first);
     chunk.in_count = static_cast<std::uint64_t>(g.window(q_last) + step.load - in_first);
@@ -164,6 +152,12 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
 }
 
 }  // namespace
+
+MaskBlockGeometry mask_block_geometry(const MaskPlan& plan, int level, std::size_t c) {
+  const MaskLevelPlan& out = plan.levels[static_cast<std::size_t>(level)];
+  return geometry(plan.levels[static_cast<std::size_t>(out.from)], out, c, plan.closed[c] != 0,
+                  plan.steps[static_cast<std::size_t>(out.step)]);
+}
 
 std::uint64_t parse_size(const std::string& text, const std::string& what) {
   std::size_t used = 0;
@@ -376,16 +370,11 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     if (!lp.stored) continue;
     const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
     mask_chunks(plan.levels[lp.from], lp, plan.closed, step, point_bytes, limits);
-    // Per curve 4 entries, then the mask (see backend.cpp); then each block's curve.
-    const std::uint64_t entries = 4 * curves + step.support() * plan.scalar_bytes / 4;
-    plan.table_entries = std::max(plan.table_entries, entries);
-    bytes += round_up(entries * 4, 256) + round_up(lp.blocks.back() * 4, 256);
+    // The mask's bits, and where each block's window and outputs start (two uints; see
+    // backend.cpp).
+    bytes +=
+        round_up(step.support() * plan.scalar_bytes, 256) + round_up(lp.blocks.back() * 8, 256);
   }
-  if (plan.table_entries * 4 > limits.max_binding_bytes)
-    throw CapacityError("the batch's curve table needs " + format_bytes(plan.table_entries * 4) +
-                            " in one binding; the device binds at most " +
-                            format_bytes(limits.max_binding_bytes),
-                        plan.table_entries * 4);
   for (const MaskLevelPlan& lp : plan.levels)
     bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;

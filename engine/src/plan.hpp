@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "kernel_params.h"
 #include "subdiv/device.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
@@ -110,11 +111,27 @@ struct MaskPlan {
   std::size_t scalar_bytes = 4;
   std::vector<MaskLevelPlan> levels;  // levels[0] is the input
   std::vector<std::uint32_t> closed;  // one flag per curve
-  std::uint64_t table_entries = 0;    // the largest level table, in uints (see backend.cpp)
   std::uint64_t device_bytes = 0;     // everything the job allocates on the device
   bool unrolled = false;              // the unrolled kernel (see unroll_mask_kernel)
   bool fused() const { return steps.size() > 1; }
 };
+
+// Where the blocks of one curve of a level read and write, positions in the level buffers: the
+// first input point of block q's window and its first output. Both grow by BLOCK/A and BLOCK
+// per block (m0 = base + BLOCK q is a multiple of A), so a run of blocks of one curve is given
+// by its first block's positions.
+struct MaskBlockGeometry {
+  std::int64_t in_start, out_origin, base;  // input point 0, output m = 0, m0 of block 0
+  int arity, pre;
+  std::int64_t window(std::uint64_t q) const {
+    return in_start + (base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q)) / arity - pre;
+  }
+  std::int64_t output(std::uint64_t q) const {
+    return out_origin + base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q);
+  }
+};
+// Curve c's blocks in level `level` (>= 1, stored) of the plan.
+MaskBlockGeometry mask_block_geometry(const MaskPlan& plan, int level, std::size_t c);
 
 // Whether a mask job gets the unrolled kernel: for masks short enough (MaskStep::support() <=
 // SUBDIV_MASK_MAX_FAST_SUPPORT) when the job's outputs over all its levels reach 2^18 points

@@ -12,9 +12,9 @@
 namespace subdiv::vk {
 
 // The parameter structs are shared with GLSL (shaders/kernel_params.h): pin their layout.
-static_assert(sizeof(gpu::MaskLevelParams) == 11 * 4 && alignof(gpu::MaskLevelParams) == 4);
+static_assert(sizeof(gpu::MaskLevelParams) == 7 * 4 && alignof(gpu::MaskLevelParams) == 4);
 static_assert(offsetof(gpu::MaskLevelParams, in_base) == 2 * 4);
-static_assert(offsetof(gpu::MaskLevelParams, curve_first_block) == 10 * 4);
+static_assert(offsetof(gpu::MaskLevelParams, first_output) == 6 * 4);
 static_assert(sizeof(gpu::IfsLevelParams) == 8 * 4);
 static_assert(offsetof(gpu::IfsLevelParams, row_count) == 7 * 4);
 static_assert(sizeof(gpu::IfsUnrolledParams) == 4 * 4);
@@ -97,31 +97,9 @@ const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindi
   return it->second;
 }
 
-// The table of one mask level (see MaskLevelParams): per curve (input point 0, output m = 0,
-// m0 of block 0, first block), then the mask's bits.
-struct MaskTable {
-  std::vector<std::uint32_t> entries;
-  std::uint32_t curves_at = 0, mask_at = 0;
-
-  std::uint32_t record(std::size_t c, int field) const {
-    return entries[curves_at + 4 * c + field];
-  }
-};
-
-MaskTable mask_table(const MaskPlan& plan, int level) {
-  const MaskLevelPlan& out = plan.levels[level];
-  const MaskLevelPlan& in = plan.levels[out.from];
-  const MaskStep& step = plan.steps[static_cast<std::size_t>(out.step)];
-  MaskTable t;
-  auto& e = t.entries;
-  t.curves_at = 0;
-  for (std::size_t c = 0; c < plan.closed.size(); ++c) {
-    const std::int64_t shift = plan.closed[c] ? 0 : step.shrink();
-    // Positions may be "negative" before adding m: stored as uints, they wrap back on use.
-    e.insert(e.end(), {in.starts[c], static_cast<std::uint32_t>(out.starts[c] - shift),
-                       static_cast<std::uint32_t>(out.block_base[c]), out.blocks[c]});
-  }
-  t.mask_at = static_cast<std::uint32_t>(e.size());
+// The bits of a step's mask, as the kernel reads them for masks too long to unroll.
+std::vector<std::uint32_t> mask_bits(const MaskPlan& plan, const MaskStep& step) {
+  std::vector<std::uint32_t> e;
   for (double s : step.mask) {
     std::uint32_t bits[2];
     if (plan.scalar_bytes == 8) {
@@ -133,7 +111,22 @@ MaskTable mask_table(const MaskPlan& plan, int level) {
       e.push_back(bits[0]);
     }
   }
-  return t;
+  return e;
+}
+
+// Per block of a level, in block order, its window's first input position and its first
+// output position, as uint pairs into `target` (a batch's dispatches read them; see
+// MaskLevelParams).
+void store_block_starts(void* target, const MaskPlan& plan, int level) {
+  const MaskLevelPlan& lp = plan.levels[static_cast<std::size_t>(level)];
+  auto* out = static_cast<std::uint32_t*>(target);
+  for (std::size_t c = 0; c + 1 < lp.blocks.size(); ++c) {
+    const MaskBlockGeometry g = mask_block_geometry(plan, level, c);
+    for (std::uint32_t q = 0; q < lp.blocks[c + 1] - lp.blocks[c]; ++q) {
+      *out++ = static_cast<std::uint32_t>(g.window(q));
+      *out++ = static_cast<std::uint32_t>(g.output(q));
+    }
+  }
 }
 
 // The kernel's specialization for one step: dimension, mask length, window, whether unrolled,
@@ -217,18 +210,18 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   StagedBuffers& buffers = job->buffers_;
   // Per level its buffers; none for a level never stored (the first of a fused pair).
   std::vector<std::size_t> points(plan.levels.size(), SIZE_MAX);
-  std::vector<std::size_t> tables(plan.levels.size(), SIZE_MAX);
-  std::vector<std::size_t> block_curves(plan.levels.size(), SIZE_MAX);
-  std::vector<MaskTable> table_data(plan.levels.size());
+  std::vector<std::size_t> masks(plan.levels.size(), SIZE_MAX);
+  std::vector<std::size_t> starts(plan.levels.size(), SIZE_MAX);
+  std::vector<std::vector<std::uint32_t>> mask_data(plan.levels.size());
   for (int l = 0; l <= last; ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
     if (!lp.stored) continue;
     const bool returned = l == last || all_levels;
     points[l] = buffers.add(lp.device_points * dim * S, l == 0, returned);
     if (l > 0) {
-      table_data[l] = mask_table(plan, l);
-      tables[l] = buffers.add(table_data[l].entries.size() * 4, true, false);
-      block_curves[l] = buffers.add(lp.blocks.back() * 4, true, false);
+      mask_data[l] = mask_bits(plan, plan.steps[static_cast<std::size_t>(lp.step)]);
+      masks[l] = buffers.add(mask_data[l].size() * 4, true, false);
+      starts[l] = buffers.add(std::uint64_t{lp.blocks.back()} * 8, true, false);
     }
     if (returned) job->outputs_.push_back({points[l], &lp});
   }
@@ -236,22 +229,16 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
 
   store_input(buffers.host_pointer(points[0]), input, plan);
   for (int l = 1; l <= last; ++l) {
-    const MaskLevelPlan& lp = plan.levels[l];
-    if (!lp.stored) continue;
-    store_u32(buffers.host_pointer(tables[l]), table_data[l].entries);
-    std::vector<std::uint32_t> owner(lp.blocks.back());
-    for (std::size_t c = 0; c + 1 < lp.blocks.size(); ++c)
-      std::fill(owner.begin() + lp.blocks[c], owner.begin() + lp.blocks[c + 1],
-                static_cast<std::uint32_t>(c));
-    store_u32(buffers.host_pointer(block_curves[l]), owner);
+    if (!plan.levels[l].stored) continue;
+    store_u32(buffers.host_pointer(masks[l]), mask_data[l]);
+    store_block_starts(buffers.host_pointer(starts[l]), plan, l);
   }
 
   const BufferSet& set = buffers.set();
   const std::uint64_t align = lim.binding_alignment;
-  std::uint32_t table_base = 0;
+  std::uint32_t mask_base = 0;  // always 0: the mask's binding starts at its buffer's start
   Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
-    const MaskTable& t = table_data[l];
     const MaskLevelPlan& lp = plan.levels[l];
     if (!lp.stored) continue;  // made with the next level, by a fused pair's dispatch
     std::vector<Dispatch> level;
@@ -263,21 +250,21 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
                         &p.in_base),
           bind_elements(set, points[l], c.out_first * dim, c.out_count * dim, S, align,
                         &p.out_base),
-          bind_elements(set, tables[l], 0, t.entries.size(), 4, align, &table_base),
-          bind_elements(set, block_curves[l], c.block_first, c.block_count, 4, align,
-                        &p.blocks_base),
+          bind_elements(set, masks[l], 0, mask_data[l].size(), 4, align, &mask_base),
+          bind_elements(set, starts[l], c.block_first, c.block_count, 8, align, &p.starts_base),
       };
       p.block_first = c.block_first;
       p.block_count = c.block_count;
-      p.curves_at = t.curves_at;
-      p.mask_at = t.mask_at;
-      // A dispatch within one curve reads its record from push constants, not the table.
-      const std::uint32_t c0 = c.first_curve;
-      d.kernel = &pipeline(lp.step, c.last_curve != c0);
-      p.curve_in_start = t.record(c0, 0);
-      p.curve_out_origin = t.record(c0, 1);
-      p.curve_block_base = t.record(c0, 2);
-      p.curve_first_block = t.record(c0, 3);
+      // A dispatch within one curve takes its first block's positions from push constants and
+      // reads no block starts.
+      const bool batch = c.last_curve != c.first_curve;
+      d.kernel = &pipeline(lp.step, batch);
+      if (!batch) {
+        const MaskBlockGeometry g = mask_block_geometry(plan, l, c.first_curve);
+        const std::uint32_t q = c.block_first - lp.blocks[c.first_curve];
+        p.first_window = static_cast<std::uint32_t>(g.window(q));
+        p.first_output = static_cast<std::uint32_t>(g.output(q));
+      }
       d.push = as_push(p);
       d.groups = groups_for(c.block_count, local);
       level.push_back(std::move(d));
