@@ -36,7 +36,10 @@ std::uint64_t host_bytes(const CurveChunk& chunk, const CurveBatch& batch, int l
   const auto dim = static_cast<std::uint64_t>(batch.dim);
   const std::uint64_t per_curve = sizeof(std::size_t) + 1;
   // The chunk's plan on the host: per level and curve its offsets, start, block base and
-  // blocks (4 x 4 bytes, twice: the plan and the tables made from it), and a block's curve.
+  // blocks (4 x 4 bytes), counted twice, and 8 bytes per output block. That is generous: the
+  // backend no longer builds per-curve tables or per-block vectors on the host (block starts
+  // go straight into the device's or the staging memory, which the backend counts), and it is
+  // kept so that chunk sizes stay those measured (StreamedMemory tests).
   const std::uint64_t plan = chunk.parts.size() * static_cast<std::uint64_t>(levels + 1) * 32 +
                              2 * chunk.produced / 16 * 4;
   return batch_bytes(batch) + plan +

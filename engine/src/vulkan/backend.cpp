@@ -183,9 +183,10 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
                                                   const CurveBatch& input, bool all_levels) {
   const MaskPlan& plan = *shared_plan;
   const PlanLimits lim = limits();
-  // Per step (one level, a fused pair), two pipelines: one reads a batch's curves from the
-  // table, one takes a single curve's record from push constants. Each is created (compiled)
-  // only if some dispatch uses it.
+  // Per step (one level, a fused pair), two pipelines: one reads each block's positions from
+  // the level's block starts (a batch), one steps from its first block's, given in push
+  // constants (a run of blocks of one curve). Each is created (compiled) only if some dispatch
+  // uses it.
   const std::string name = kernel_name(plan);
   std::vector<std::array<const Kernel*, 2>> pipelines(plan.steps.size(), {nullptr, nullptr});
   auto pipeline = [&](int step, bool batch) -> const Kernel& {
