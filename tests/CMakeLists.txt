@@ -20,8 +20,21 @@ foreach(src IN LISTS test_sources)
     target_link_libraries(${name} PRIVATE subdiv_host)
     add_dependencies(${name} subdiv)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+  if(name STREQUAL "test_cli_stream")  # its peak-memory test runs alone, below
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-StreamedMemory.*"
+                         PROPERTIES LABELS ${name})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+  endif()
 endforeach()
+
+# The peak resident memory of a streamed refine, measured on the process itself, varies with
+# how the writer thread keeps up: 19-25 MiB over a 24 MiB limit alone, once 34 MiB with
+# another test on the other core. So it runs with both cores to itself.
+add_test(NAME StreamedMemory.PeakResidentMemoryStaysNearTheLimit
+         COMMAND test_cli_stream --gtest_filter=StreamedMemory.*)
+set_tests_properties(StreamedMemory.PeakResidentMemoryStaysNearTheLimit PROPERTIES
+                     RUN_SERIAL TRUE LABELS test_cli_stream)
 
 # The same GPU suites once more with synchronization validation (lavapipe forgives missing
 # barriers; the layer does not).
