@@ -28,9 +28,9 @@ foreach(src IN LISTS test_sources)
   endif()
 endforeach()
 
-# The peak resident memory of a streamed refine, measured on the process itself, varies with
-# how the writer thread keeps up: 19-25 MiB over a 24 MiB limit alone, once 34 MiB with
-# another test on the other core. So it runs with both cores to itself.
+# The peak resident memory of a streamed refine, measured on the process itself: 19-25 MiB over
+# a 24 MiB limit when run alone (or beside a busy loop), but once 34 MiB in a parallel ctest
+# run, cause not found. So it runs with the machine to itself.
 add_test(NAME StreamedMemory.PeakResidentMemoryStaysNearTheLimit
          COMMAND test_cli_stream --gtest_filter=StreamedMemory.*)
 set_tests_properties(StreamedMemory.PeakResidentMemoryStaysNearTheLimit PROPERTIES
