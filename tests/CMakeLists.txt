@@ -20,12 +20,11 @@ foreach(src IN LISTS test_sources)
     target_link_libraries(${name} PRIVATE subdiv_host)
     add_dependencies(${name} subdiv)
   endif()
+  set(filter "")
   if(name STREQUAL "test_cli_stream")  # its peak-memory test runs alone, below
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-StreamedMemory.*"
-                         PROPERTIES LABELS ${name})
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+    set(filter TEST_FILTER "-StreamedMemory.*")
   endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${filter} PROPERTIES LABELS ${name})
 endforeach()
 
 # The peak resident memory of a streamed refine, measured on the process itself: 19-25 MiB over
