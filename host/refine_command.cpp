@@ -76,11 +76,12 @@ void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOp
     const JobSummary::Level& level = summary.levels[l];
     const std::string first = std::to_string(curves ? level.points : level.pieces);
     const std::string second = curves ? "" : std::to_string(level.points);
-    std::fprintf(out, "%5zu  %14s  %14s  %14s  %10llu  %8llu%s\n", l, first.c_str(), second.c_str(),
-                 format_bytes(static_cast<double>(level.bytes)).c_str(),
-                 static_cast<unsigned long long>(level.dispatches),
-                 static_cast<unsigned long long>(level.chunks),
-                 level.fused ? "  (fused: made with the next level, never held)" : "");
+    std::fprintf(
+        out, "%5zu  %14s  %14s  %14s  %10llu  %8llu%s\n", l, first.c_str(), second.c_str(),
+        format_bytes(static_cast<double>(level.bytes)).c_str(),
+        static_cast<unsigned long long>(level.dispatches),
+        static_cast<unsigned long long>(level.chunks),
+        level.fused ? "  (fused: made in one dispatch with a later level, never held)" : "");
   }
   const JobSummary::Level& last = summary.levels.back();
   const int scalar = engine.backend == Backend::Cpu || engine.precision == Precision::F64 ? 8 : 4;

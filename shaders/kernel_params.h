@@ -11,11 +11,17 @@ namespace subdiv::gpu {
 using uint = std::uint32_t;
 #endif
 
-// Outputs per invocation of the mask kernel: one block of consecutive outputs of one curve.
+// Outputs per invocation of the mask kernel: one block of consecutive outputs of one curve. A
+// step of A outputs per input (A = 2^g for g levels in one dispatch) takes blocks of
+// max(SUBDIV_MASK_BLOCK, A x alignment) outputs, so that every block's window starts on a whole
+// vec4 (alignment: points per vec4-aligned step, 4 / gcd(dim, 4)); a step whose blocks would be
+// longer than SUBDIV_MASK_MAX_BLOCK is not planned.
 #define SUBDIV_MASK_BLOCK 16
-// Masks up to this length get the unrolled fast path (coefficients as specialization constants):
-// 22 takes the two-level masks (3K - 2) of B-splines up to degree 6 and of the 4-point scheme.
-#define SUBDIV_MASK_MAX_FAST_SUPPORT 22
+#define SUBDIV_MASK_MAX_BLOCK 32
+// Masks up to this length get the unrolled fast path (coefficients as specialization constants,
+// of which the kernel declares this many): 64 takes the four-level mask of the cubic B-spline
+// (61 taps) and the three-level masks of every B-spline up to degree 8.
+#define SUBDIV_MASK_MAX_FAST_SUPPORT 64
 
 // One dispatch of a mask level over a run of output blocks of a batch of curves (see
 // engine/src/plan.hpp, MaskWindow, for the layout). Positions index the level buffers; *_base

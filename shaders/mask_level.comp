@@ -1,9 +1,9 @@
 #version 450
 // One step of mask refinement for a batch of curves: b_m = sum_n s_{m-An} a_n, one level
-// (A = 2) or a fused pair of levels (A = 4, s the two-level mask). Each invocation computes one
-// block of 16 consecutive outputs m0 .. m0+15 (m0 a multiple of A) of one curve from the window
-// of input points m0/A - PRE .. m0/A - PRE + LOAD - 1: s_{m-An} for output m0 + k and window
-// point j has index A*PRE + k - A*j, the same for every block. The level layout
+// (A = 2) or g fused levels (A = 2^g, s the mask of g levels). Each invocation computes one
+// block of BLOCK consecutive outputs m0 .. m0+BLOCK-1 (m0 a multiple of A) of one curve from the
+// window of input points m0/A - PRE .. m0/A - PRE + LOAD - 1: s_{m-An} for output m0 + k and
+// window point j has index A*PRE + k - A*j, the same for every block. The level layout
 // (engine/src/plan.hpp) puts ghost points around every curve, the wrapped points of closed
 // curves among them, so no block needs a bounds check, a modulo or a partial store, and every
 // window and block is whole, aligned vec4s.
@@ -22,11 +22,12 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int DIM = 2;       // coordinates per point
 layout(constant_id = 2) const int K = 4;         // mask length
-layout(constant_id = 3) const int PRE = 2;       // window points before m0/2
+layout(constant_id = 3) const int PRE = 2;       // window points before m0/A
 layout(constant_id = 4) const int LOAD = 8;      // window points (whole vec4s)
-layout(constant_id = 5) const bool FAST = true;  // K <= 22: unrolled with the mask below
+layout(constant_id = 5) const bool FAST = true;  // K <= 64: unrolled with the mask below
 layout(constant_id = 6) const bool BATCH = true; // block starts from the buffer, else one curve
-layout(constant_id = 7) const int ARITY = 2;     // outputs per input: 2, or 4 for a fused pair
+layout(constant_id = 7) const int ARITY = 2;     // outputs per input: 2^g for g levels
+layout(constant_id = 8) const int BLOCK = SUBDIV_MASK_BLOCK;  // outputs per invocation
 layout(constant_id = 10) const SCALAR S0 = SCALAR(0);
 layout(constant_id = 11) const SCALAR S1 = SCALAR(0);
 layout(constant_id = 12) const SCALAR S2 = SCALAR(0);
@@ -49,8 +50,49 @@ layout(constant_id = 28) const SCALAR S18 = SCALAR(0);
 layout(constant_id = 29) const SCALAR S19 = SCALAR(0);
 layout(constant_id = 30) const SCALAR S20 = SCALAR(0);
 layout(constant_id = 31) const SCALAR S21 = SCALAR(0);
+layout(constant_id = 32) const SCALAR S22 = SCALAR(0);
+layout(constant_id = 33) const SCALAR S23 = SCALAR(0);
+layout(constant_id = 34) const SCALAR S24 = SCALAR(0);
+layout(constant_id = 35) const SCALAR S25 = SCALAR(0);
+layout(constant_id = 36) const SCALAR S26 = SCALAR(0);
+layout(constant_id = 37) const SCALAR S27 = SCALAR(0);
+layout(constant_id = 38) const SCALAR S28 = SCALAR(0);
+layout(constant_id = 39) const SCALAR S29 = SCALAR(0);
+layout(constant_id = 40) const SCALAR S30 = SCALAR(0);
+layout(constant_id = 41) const SCALAR S31 = SCALAR(0);
+layout(constant_id = 42) const SCALAR S32 = SCALAR(0);
+layout(constant_id = 43) const SCALAR S33 = SCALAR(0);
+layout(constant_id = 44) const SCALAR S34 = SCALAR(0);
+layout(constant_id = 45) const SCALAR S35 = SCALAR(0);
+layout(constant_id = 46) const SCALAR S36 = SCALAR(0);
+layout(constant_id = 47) const SCALAR S37 = SCALAR(0);
+layout(constant_id = 48) const SCALAR S38 = SCALAR(0);
+layout(constant_id = 49) const SCALAR S39 = SCALAR(0);
+layout(constant_id = 50) const SCALAR S40 = SCALAR(0);
+layout(constant_id = 51) const SCALAR S41 = SCALAR(0);
+layout(constant_id = 52) const SCALAR S42 = SCALAR(0);
+layout(constant_id = 53) const SCALAR S43 = SCALAR(0);
+layout(constant_id = 54) const SCALAR S44 = SCALAR(0);
+layout(constant_id = 55) const SCALAR S45 = SCALAR(0);
+layout(constant_id = 56) const SCALAR S46 = SCALAR(0);
+layout(constant_id = 57) const SCALAR S47 = SCALAR(0);
+layout(constant_id = 58) const SCALAR S48 = SCALAR(0);
+layout(constant_id = 59) const SCALAR S49 = SCALAR(0);
+layout(constant_id = 60) const SCALAR S50 = SCALAR(0);
+layout(constant_id = 61) const SCALAR S51 = SCALAR(0);
+layout(constant_id = 62) const SCALAR S52 = SCALAR(0);
+layout(constant_id = 63) const SCALAR S53 = SCALAR(0);
+layout(constant_id = 64) const SCALAR S54 = SCALAR(0);
+layout(constant_id = 65) const SCALAR S55 = SCALAR(0);
+layout(constant_id = 66) const SCALAR S56 = SCALAR(0);
+layout(constant_id = 67) const SCALAR S57 = SCALAR(0);
+layout(constant_id = 68) const SCALAR S58 = SCALAR(0);
+layout(constant_id = 69) const SCALAR S59 = SCALAR(0);
+layout(constant_id = 70) const SCALAR S60 = SCALAR(0);
+layout(constant_id = 71) const SCALAR S61 = SCALAR(0);
+layout(constant_id = 72) const SCALAR S62 = SCALAR(0);
+layout(constant_id = 73) const SCALAR S63 = SCALAR(0);
 
-const int BLOCK = SUBDIV_MASK_BLOCK;
 const int WINDOW_VECS = LOAD * DIM / 4;
 const int BLOCK_VECS = BLOCK * DIM / 4;
 
@@ -74,12 +116,23 @@ layout(std430, set = 0, binding = 1) writeonly buffer OutScalars { SCALAR out_s[
 // The unrolled body's coefficient: e is a compile-time constant there.
 SCALAR s(int e) {
   switch (e) {
-    case 0: return S0;   case 1: return S1;   case 2: return S2;   case 3: return S3;
-    case 4: return S4;   case 5: return S5;   case 6: return S6;   case 7: return S7;
-    case 8: return S8;   case 9: return S9;   case 10: return S10; case 11: return S11;
+    case 0: return S0; case 1: return S1; case 2: return S2; case 3: return S3;
+    case 4: return S4; case 5: return S5; case 6: return S6; case 7: return S7;
+    case 8: return S8; case 9: return S9; case 10: return S10; case 11: return S11;
     case 12: return S12; case 13: return S13; case 14: return S14; case 15: return S15;
     case 16: return S16; case 17: return S17; case 18: return S18; case 19: return S19;
-    case 20: return S20; default: return S21;
+    case 20: return S20; case 21: return S21; case 22: return S22; case 23: return S23;
+    case 24: return S24; case 25: return S25; case 26: return S26; case 27: return S27;
+    case 28: return S28; case 29: return S29; case 30: return S30; case 31: return S31;
+    case 32: return S32; case 33: return S33; case 34: return S34; case 35: return S35;
+    case 36: return S36; case 37: return S37; case 38: return S38; case 39: return S39;
+    case 40: return S40; case 41: return S41; case 42: return S42; case 43: return S43;
+    case 44: return S44; case 45: return S45; case 46: return S46; case 47: return S47;
+    case 48: return S48; case 49: return S49; case 50: return S50; case 51: return S51;
+    case 52: return S52; case 53: return S53; case 54: return S54; case 55: return S55;
+    case 56: return S56; case 57: return S57; case 58: return S58; case 59: return S59;
+    case 60: return S60; case 61: return S61; case 62: return S62;
+    default: return S63;
   }
 }
 

@@ -915,8 +915,9 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
     ASSERT_EQ(fused.exit_code, 0) << fused.err;
     const std::vector<std::string> lines = lines_of(fused.out);
     ASSERT_GE(lines.size(), 6u) << fused.out;
-    EXPECT_NE(lines[3].find("0 B           0         1  (fused: made with the next level"),
-              std::string::npos)
+    EXPECT_NE(
+        lines[3].find("0 B           0         1  (fused: made in one dispatch with a later level"),
+        std::string::npos)
         << lines[3];
     EXPECT_EQ(lines[4].find("fused"), std::string::npos) << lines[4];
   }

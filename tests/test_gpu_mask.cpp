@@ -25,7 +25,8 @@ std::vector<MaskCase> mask_cases() {
   cases.push_back({MaskScheme::bspline(3), 4, 10});
   cases.push_back({MaskScheme::bspline(2), 3, 0});
   cases.push_back({MaskScheme::from_coefficients({1, 2, 2, 2, 1}, 4, "custom"), 2, 4});
-  cases.push_back({MaskScheme::bspline(21), 3, 3});  // K = 23: the generic, not unrolled path
+  // K = 66 (affine: each phase sums 33/33): the generic, not unrolled path.
+  cases.push_back({MaskScheme::from_coefficients(std::vector<double>(66, 1.0), 33, "long"), 3, 3});
   return cases;
 }
 

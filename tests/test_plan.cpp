@@ -24,14 +24,15 @@ PlanLimits small_limits(std::uint64_t binding, std::uint32_t groups) {
 // Every block of every level is in exactly one chunk, chunks are in order, and each binding
 // fits the limits. Every block's window and outputs (MaskBlockGeometry, what the kernel is
 // given) lie within its chunk's bindings and on the device level, and within a curve they step
-// by BLOCK/A and BLOCK: a single curve's dispatch derives its blocks from the first that way.
+// by B/A and B (B the step's block): a single curve's dispatch derives its blocks from the
+// first that way.
 void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   const std::uint64_t point_bytes = plan.dim * plan.scalar_bytes;
-  constexpr std::int64_t B = SUBDIV_MASK_BLOCK;
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
     if (!lp.stored) continue;
     const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+    const std::int64_t B = step.block;
     const auto in_points =
         static_cast<std::int64_t>(plan.levels[static_cast<std::size_t>(lp.from)].device_points);
     std::uint64_t next = 0;
@@ -104,41 +105,51 @@ TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
   }
 }
 
-// Fused pairs counted from the last level: with L = 5, level 1 is made alone, then 3 from 1 and
-// 5 from 3 by the two-level mask; 2 and 4 are never held. The sizes are those of single levels,
-// and every block's window and outputs are vec4-aligned on every dimension.
-TEST(MaskPlan, FusedPairsOfLevelsCountFromTheLast) {
+// Fused groups counted from the last level. With G levels per group, L = 9 makes level r = 9 mod
+// G from level 0 (alone when r = 1), then r + G from r, and so on up to 9; the levels between
+// are never held. The sizes are those of single levels, and every block's window and outputs
+// are vec4-aligned on every dimension.
+TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
   const std::uint64_t seed = fresh_seed();
   SCOPED_TRACE(seed_note(seed));
   std::mt19937_64 rng(seed);
+  constexpr int L = 9;
   for (const MaskScheme& scheme :
        {MaskScheme::bspline(1), MaskScheme::bspline(2), MaskScheme::bspline(3),
         MaskScheme::bspline(5), MaskScheme::four_point()})
     for (int dim : {1, 2, 3, 4}) {
       SCOPED_TRACE(scheme.name + ", dim " + std::to_string(dim));
       const CurveBatch batch = random_curves(rng, dim, 20, scheme.support() - 1, 60, 0.5);
-      const MaskPlan single = plan_mask(scheme, batch, 5, Precision::F32, PlanLimits{});
-      const MaskPlan plan = plan_mask(scheme, batch, 5, Precision::F32, PlanLimits{}, true);
-      ASSERT_EQ(plan.steps.size(), 2u);
-      EXPECT_EQ(plan.steps[1].arity, 4);
-      EXPECT_EQ(plan.steps[1].mask, scheme.two_level_mask());
-      const int from[] = {-1, 0, -1, 1, -1, 3};
-      for (int l = 0; l <= 5; ++l) {
+      const MaskPlan single = plan_mask(scheme, batch, L, Precision::F32, PlanLimits{});
+      const MaskPlan plan = plan_mask(scheme, batch, L, Precision::F32, PlanLimits{}, true);
+      const int G = mask_fusion_levels(scheme, dim);
+      ASSERT_GE(G, 2);
+      EXPECT_EQ(plan.group, G);
+      const int r = L % G;
+      for (int l = 0; l <= L; ++l) {
+        SCOPED_TRACE("level " + std::to_string(l));
         const MaskLevelPlan& lp = plan.levels[static_cast<std::size_t>(l)];
-        EXPECT_EQ(lp.offsets, single.levels[static_cast<std::size_t>(l)].offsets) << l;
-        EXPECT_EQ(lp.stored, l % 2 == 1 || l == 0) << l;
+        EXPECT_EQ(lp.offsets, single.levels[static_cast<std::size_t>(l)].offsets);
+        EXPECT_EQ(lp.stored, (L - l) % G == 0 || l == 0);
         if (l == 0 || !lp.stored) continue;
-        EXPECT_EQ(lp.from, from[l]) << l;
-        EXPECT_EQ(lp.step, l == 1 ? 0 : 1) << l;
+        const int from = l == r ? 0 : l - G;
+        EXPECT_EQ(lp.from, from);
         const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+        EXPECT_EQ(step.levels, l - from);
+        EXPECT_EQ(step.arity, 1 << (l - from));
+        EXPECT_EQ(step.mask, scheme.multi_level_mask(l - from));
+        EXPECT_EQ(step.block % SUBDIV_MASK_BLOCK, 0);
+        EXPECT_LE(step.block, SUBDIV_MASK_MAX_BLOCK);
+        EXPECT_LE(step.support(), SUBDIV_MASK_MAX_FAST_SUPPORT);
         const MaskLevelPlan& in = plan.levels[static_cast<std::size_t>(lp.from)];
         const auto a = static_cast<std::int64_t>(plan.window.alignment);
+        EXPECT_EQ(step.block / step.arity % a, 0);  // consecutive windows stay aligned
         for (std::size_t c = 0; c < batch.curve_count(); ++c) {
           const std::int64_t base = lp.block_base[c];
           const std::int64_t shift = batch.closed[c] ? 0 : step.shrink();
           EXPECT_EQ(base % step.arity, 0);
           // The first block's window and outputs start on vec4 boundaries (all later blocks
-          // move by 16 outputs and 16/A inputs, multiples of the alignment).
+          // move by B outputs and B/A inputs, multiples of the alignment).
           EXPECT_EQ((in.starts[c] + base / step.arity - step.pre) % a, 0) << "curve " << c;
           EXPECT_EQ((lp.starts[c] - shift + base) % a, 0) << "curve " << c;
           if (batch.closed[c]) {
@@ -151,11 +162,40 @@ TEST(MaskPlan, FusedPairsOfLevelsCountFromTheLast) {
         }
       }
       expect_chunks_cover(plan, PlanLimits{});
+      // Fewer levels than G make one group.
+      const MaskPlan two = plan_mask(scheme, batch, 2, Precision::F32, PlanLimits{}, true);
+      EXPECT_EQ(two.group, 2);
+      EXPECT_FALSE(two.levels[1].stored);
+      EXPECT_EQ(two.levels[2].from, 0);
     }
+}
+
+// How many levels one dispatch makes: as many as the 64 unrolled taps and blocks of at most 32
+// outputs allow, up to 4.
+TEST(MaskPlan, FusionLevelsFollowTheKernelLimits) {
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 4);  // 61 taps, blocks of 32
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 4), 4);  // blocks of 16
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 3), 3);  // 16 x 4 would need blocks of 64
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 1), 3);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(4), 4), 3);  // four levels: 76 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(8), 4), 3);  // three levels: 64 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(9), 4), 2);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(20), 4), 2);  // two levels: 64 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(21), 4), 1);
+  ScopedEnv fewer("SUBDIV_FUSE_LEVELS", "2");
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 2);
+  ScopedEnv off("SUBDIV_FUSE_MASKS", "0");
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 1);
+}
+
+TEST(MaskPlan, NoFusionWhereNothingFuses) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
   // No fusion for one level, or for a mask whose two-level mask is too long to unroll.
-  const CurveBatch batch = random_curves(rng, 2, 3, 12, 20, 0.5);
+  const CurveBatch batch = random_curves(rng, 2, 3, 30, 40, 0.5);
   EXPECT_FALSE(plan_mask(MaskScheme::bspline(3), batch, 1, Precision::F32, {}, true).fused());
-  EXPECT_FALSE(plan_mask(MaskScheme::bspline(7), batch, 4, Precision::F32, {}, true).fused());
+  EXPECT_FALSE(plan_mask(MaskScheme::bspline(21), batch, 4, Precision::F32, {}, true).fused());
 }
 
 TEST(MaskPlan, RefusesWhatCannotFit) {

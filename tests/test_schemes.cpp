@@ -68,42 +68,48 @@ TEST(FourPointMask, ValuesAffineAndGrowth) {
   EXPECT_DOUBLE_EQ(mask.growth(), 1.125);  // (1 + 9 + 16 + 9 + 1) / 16 / 2
 }
 
-// The two-level mask maps a level to the level after next: d_l = sum_n c_{l-4n} a_n equals two
-// levels of the reference, on open curves (output i is l = i + 3K - 6) and closed ones
-// (output i is l = i, the points periodic).
-TEST(TwoLevelMask, IsTwoLevelsOfTheReference) {
+// The mask of g levels maps a level to the one g further: d_l = sum_n c_{l - 2^g n} a_n equals
+// g levels of the reference, on open curves (output i is l = i + K_g - 2^g, K_g the composite's
+// length) and closed ones (output i is l = i, the points periodic).
+TEST(MultiLevelMask, IsThatManyLevelsOfTheReference) {
   const std::uint64_t seed = test::fresh_seed();
   SCOPED_TRACE(test::seed_note(seed));
   std::mt19937_64 rng(seed);
   std::vector<MaskScheme> schemes = {MaskScheme::four_point(),
                                      MaskScheme::from_coefficients({1, 3, 3, 1}, 4, "odd")};
   for (int degree = 0; degree <= 6; ++degree) schemes.push_back(MaskScheme::bspline(degree));
-  for (const MaskScheme& scheme : schemes) {
-    SCOPED_TRACE(scheme.name);
-    const int k = scheme.support();
-    const std::vector<double> c = scheme.two_level_mask();
-    ASSERT_EQ(c.size(), static_cast<std::size_t>(3 * k - 2));
-    for (bool closed : {false, true}) {
-      const CurveBatch input = test::random_curves(rng, 1, 1, 25, 25, closed ? 1.0 : 0.0);
-      const auto n = static_cast<std::int64_t>(input.coords.size());
-      const CurveBatch two = reference::refine_curves(scheme, input, 2).back();
-      const std::int64_t origin = closed ? 0 : 3 * k - 6;
-      for (std::size_t i = 0; i < two.coords.size(); ++i) {
-        const std::int64_t l = static_cast<std::int64_t>(i) + origin;
-        double d = 0;
-        for (std::int64_t j = 0; j < static_cast<std::int64_t>(c.size()); ++j) {
-          if ((l - j) % 4 != 0) continue;
-          const std::int64_t at = (l - j) / 4;
-          if (!closed) {
-            ASSERT_TRUE(at >= 0 && at < n) << "output " << i << " reads " << at;
+  for (const MaskScheme& scheme : schemes)
+    for (int g = 1; g <= 4; ++g) {
+      SCOPED_TRACE(scheme.name + ", " + std::to_string(g) + " level(s)");
+      const int k = scheme.support();
+      const std::int64_t arity = std::int64_t{1} << g;
+      const std::vector<double> c = scheme.multi_level_mask(g);
+      ASSERT_EQ(c.size(), static_cast<std::size_t>((arity - 1) * (k - 1) + 1));
+      if (g == 1) {
+        EXPECT_EQ(c, scheme.coefficients);
+      }
+      for (bool closed : {false, true}) {
+        const CurveBatch input = test::random_curves(rng, 1, 1, 25, 25, closed ? 1.0 : 0.0);
+        const auto n = static_cast<std::int64_t>(input.coords.size());
+        const CurveBatch refined = reference::refine_curves(scheme, input, g).back();
+        const std::int64_t origin = closed ? 0 : static_cast<std::int64_t>(c.size()) - arity;
+        for (std::size_t i = 0; i < refined.coords.size(); ++i) {
+          const std::int64_t l = static_cast<std::int64_t>(i) + origin;
+          double d = 0;
+          for (std::int64_t j = 0; j < static_cast<std::int64_t>(c.size()); ++j) {
+            if ((l - j) % arity != 0) continue;
+            const std::int64_t at = (l - j) / arity;
+            if (!closed) {
+              ASSERT_TRUE(at >= 0 && at < n) << "output " << i << " reads " << at;
+            }
+            d += c[static_cast<std::size_t>(j)] *
+                 input.coords[static_cast<std::size_t>(((at % n) + n) % n)];
           }
-          d += c[static_cast<std::size_t>(j)] *
-               input.coords[static_cast<std::size_t>(((at % n) + n) % n)];
+          EXPECT_NEAR(d, refined.coords[i], 1e-12)
+              << (closed ? "closed" : "open") << ", output " << i;
         }
-        EXPECT_NEAR(d, two.coords[i], 1e-12) << (closed ? "closed" : "open") << ", output " << i;
       }
     }
-  }
 }
 
 TEST(FromCoefficients, DividesByTheDenominator) {

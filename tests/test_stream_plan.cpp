@@ -94,15 +94,35 @@ TEST(CurveStreamPlan, EveryWindowCanBeRefined) {
 
 TEST(CurveStreamPlan, DeepLevelsSplitFirst) {
   // One closed curve of 3 points, 30 levels, chunks of 2^16: one point's outputs must stay
-  // within 2^16 / 32 = 2^11, and an even number of levels lies below the split (fused pairs
-  // are counted from the last level), so the split level is 30 - 10 = 20.
+  // within 2^16 / 32 = 2^11, so 11 levels lie below the split level 19.
   const CurveStreamPlan plan = plan_curve_stream({3}, {1}, 4, 30, 1u << 16);
-  EXPECT_EQ(plan.split_level, 20);
-  EXPECT_EQ(plan.split_sizes, (std::vector<std::uint64_t>{3u << 20}));
+  EXPECT_EQ(plan.split_level, 19);
+  EXPECT_EQ(plan.split_sizes, (std::vector<std::uint64_t>{3u << 19}));
   EXPECT_EQ(plan.offsets.back(), std::uint64_t{3} << 30);
   expect_exact_cover(plan, 1u << 16);
   // Windows of a closed curve start before point 0 and wrap past its end.
   EXPECT_LT(plan.chunks.front().parts.front().first, 0);
+}
+
+TEST(CurveStreamPlan, FusedGroupsOfLevelsStayWhole) {
+  // Jobs whose dispatches make G levels at once (groups counted from the last level) split a
+  // multiple of G levels below the split: 11 rounds down to 10 (G = 2) or 9 (G = 3) or 8
+  // (G = 4). Below G it rounds up, to one group.
+  for (const auto& [group, split] : {std::pair{2, 20}, std::pair{3, 21}, std::pair{4, 22}}) {
+    SCOPED_TRACE("G = " + std::to_string(group));
+    const CurveStreamPlan plan = plan_curve_stream({3}, {1}, 4, 30, 1u << 16, group);
+    EXPECT_EQ(plan.split_level, split);
+    EXPECT_EQ(plan.offsets.back(), std::uint64_t{3} << 30);
+    expect_exact_cover(plan, 1u << 16);
+  }
+  // Chunks of 64 points allow one level below the split (2 outputs per point <= 64 / 32), which
+  // rounds up to one group of 4 (16 outputs per point, which a chunk of 64 still holds). A job
+  // of fewer levels than G is one group, and its 24 outputs fit one chunk: no split.
+  EXPECT_EQ(plan_curve_stream({3}, {1}, 4, 8, 64, 4).split_level, 4);
+  EXPECT_EQ(plan_curve_stream({3}, {1}, 4, 3, 64, 4).split_level, 0);
+  const CurveStreamPlan up = plan_curve_stream({1000}, {0}, 4, 9, 64, 4);
+  EXPECT_EQ(up.split_level, 5);
+  expect_exact_cover(up, 64);
 }
 
 TEST(CurveStreamPlan, BatchesGroupWholeCurvesAndWindowLongOnes) {

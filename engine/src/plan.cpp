@@ -85,7 +85,7 @@ std::uint64_t curve_of_block(const std::vector<std::uint32_t>& blocks, std::uint
 MaskBlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, std::size_t c,
                            bool closed, const MaskStep& step) {
   const std::int64_t shift = closed ? 0 : step.shrink();
-  return {in.starts[c], out.starts[c] - shift, out.block_base[c], step.arity, step.pre};
+  return {in.starts[c], out.starts[c] - shift, out.block_base[c], step.arity, step.pre, step.block};
 }
 
 // Cuts the making of `out` from `in` into dispatches of whole blocks, each as long as the
@@ -93,7 +93,7 @@ MaskBlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, st
 void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
                  const std::vector<std::uint32_t>& closed, const MaskStep& step,
                  std::uint64_t point_bytes, const PlanLimits& limits) {
-  constexpr std::int64_t B = SUBDIV_MASK_BLOCK;
+  const std::int64_t B = step.block;
   const auto per_binding = static_cast<std::int64_t>(points_per_binding(limits, point_bytes));
   const std::uint64_t max_blocks = std::uint64_t{limits.max_groups} * limits.local_size;
   const std::size_t curves = closed.size();
@@ -201,15 +201,19 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
   return limits;
 }
 
-MaskStep mask_step(std::vector<double> mask, int arity, int dim) {
+MaskStep mask_step(const MaskScheme& scheme, int levels, int dim) {
   const int A = alignment_for(dim);
   MaskStep step;
-  step.arity = arity;
-  step.mask = std::move(mask);
+  step.levels = levels;
+  step.arity = 1 << levels;
+  // Consecutive blocks' windows start block/arity points apart: whole vec4s when that is a
+  // multiple of the alignment.
+  step.block = std::max(SUBDIV_MASK_BLOCK, step.arity * A);
+  step.mask = scheme.multi_level_mask(levels);
   // Output m reads n from ceil((m - K + 1)/arity) to floor(m/arity): a block from m0 reads
-  // m0/arity - (K-1)/arity .. m0/arity + BLOCK/arity - 1.
-  step.pre = round_up_to((step.support() - 1) / arity, A);
-  step.load = round_up_to(step.pre + SUBDIV_MASK_BLOCK / arity, A);
+  // m0/arity - (K-1)/arity .. m0/arity + block/arity - 1.
+  step.pre = round_up_to((step.support() - 1) / step.arity, A);
+  step.load = round_up_to(step.pre + step.block / step.arity, A);
   return step;
 }
 
@@ -220,15 +224,16 @@ MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim) {
   for (const MaskStep& step : steps) {
     pre = std::max(pre, step.pre);
     arity = std::max(arity, step.arity);
+    w.block = std::max(w.block, step.block);
   }
   w.alignment = A;
   // A closed curve's blocks make outputs m = -P .. O+Q-1 (P = ghost_before, Q = ghost_after;
   // the last block may make a few more). The next step's blocks (arity a), from m0 = -P up to
-  // aO + Q - 1, read inputs from -(P/a + pre) to O + (Q + BLOCK - 2)/a: those are made when
-  // P >= 2 pre (a = 2; a = 4 needs less) and Q >= BLOCK. P is a multiple of a*A so that the
-  // first window starts aligned (m0/a a multiple of A).
+  // aO + Q - 1, read inputs from -(P/a + pre) to O + (Q + B - 2)/a (B its block): those are
+  // made when P >= 2 pre (a = 2; larger a need less) and Q >= B. P is a multiple of a*A so that
+  // the first window starts aligned (m0/a a multiple of A).
   w.ghost_before = round_up_to(2 * pre, arity * A);
-  w.ghost_after = SUBDIV_MASK_BLOCK;
+  w.ghost_after = w.block;
   w.open_before = std::max(8, arity * A);  // an open curve's first block starts < arity*A early
   w.lead_in = round_up_to(A + pre, 8);
   return w;
@@ -241,10 +246,21 @@ bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels) {
   return support <= SUBDIV_MASK_MAX_FAST_SUPPORT && outputs_over_levels >= from;
 }
 
-bool fusable_mask(const MaskScheme& scheme) {
-  if (const char* env = std::getenv("SUBDIV_FUSE_MASKS"); env && std::string(env) == "0")
-    return false;
-  return scheme.support() >= 1 && 3 * scheme.support() - 2 <= SUBDIV_MASK_MAX_FAST_SUPPORT;
+int mask_fusion_levels(const MaskScheme& scheme, int dim) {
+  if (const char* env = std::getenv("SUBDIV_FUSE_MASKS"); env && std::string(env) == "0") return 1;
+  int most = 4;
+  if (const char* env = std::getenv("SUBDIV_FUSE_LEVELS"))
+    most = std::clamp(std::atoi(env), 1, most);
+  const std::int64_t k = scheme.support();
+  int g = 1;
+  while (k >= 1 && g < most) {
+    const std::int64_t arity = std::int64_t{2} << g;  // 2^(g+1)
+    if ((arity - 1) * (k - 1) + 1 > SUBDIV_MASK_MAX_FAST_SUPPORT ||
+        arity * alignment_for(dim) > SUBDIV_MASK_MAX_BLOCK)
+      break;
+    ++g;
+  }
+  return g;
 }
 
 void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels) {
@@ -266,9 +282,18 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   MaskPlan plan;
   plan.dim = batch.dim;
   plan.support = scheme.support();
-  plan.steps.push_back(mask_step(scheme.coefficients, 2, plan.dim));
-  if (fuse && levels >= 2 && fusable_mask(scheme))
-    plan.steps.push_back(mask_step(scheme.two_level_mask(), 4, plan.dim));
+  // The steps: one level, and when fused, groups of G levels from the last and the L mod G
+  // levels before them (see MaskPlan::steps).
+  plan.group = fuse && levels >= 2 ? std::min(mask_fusion_levels(scheme, plan.dim), levels) : 1;
+  plan.steps.push_back(mask_step(scheme, 1, plan.dim));
+  if (levels % plan.group > 1)
+    plan.steps.push_back(mask_step(scheme, levels % plan.group, plan.dim));
+  if (plan.group > 1) plan.steps.push_back(mask_step(scheme, plan.group, plan.dim));
+  const auto step_of = [&](int g) {
+    for (std::size_t i = 0; i < plan.steps.size(); ++i)
+      if (plan.steps[i].levels == g) return static_cast<int>(i);
+    throw std::logic_error("plan_mask: no step of " + std::to_string(g) + " levels");
+  };
   plan.window = mask_window(plan.steps, plan.dim);
   plan.scalar_bytes = precision == Precision::F32 ? 4 : 8;
   const std::size_t curves = batch.curve_count();
@@ -298,12 +323,14 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
     if (level > 0) {
-      // Fused pairs counted from the last level: L-1 is the first of a pair when it is not
-      // made alone, then L-3, ...
-      const bool fused = plan.fused() && level >= 2 && (levels - level) % 2 == 0;
-      lp.stored = !(plan.fused() && level < levels && (levels - level) % 2 == 1);
-      lp.from = fused ? level - 2 : level - 1;
-      lp.step = fused ? 1 : 0;  // its sizes are two levels' (A = 4 and K' = 3K - 2 agree)
+      // Groups counted from the last level: L, L - G, ... are stored, each made from the level
+      // G before it (the first from level 0). Their sizes are those of that many single levels
+      // (A = 2^g and K' = (2^g - 1)(K - 1) + 1 agree).
+      lp.stored = (levels - level) % plan.group == 0;
+      if (lp.stored) {
+        lp.from = std::max(0, level - plan.group);
+        lp.step = step_of(level - lp.from);
+      }
     }
     lp.offsets.resize(curves + 1, 0);
     std::uint64_t total = 0;
@@ -333,8 +360,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
         const auto n = static_cast<std::uint64_t>(sizes[c]);
         const bool closed = batch.closed[c] != 0;
         const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : w.open_before);
-        const auto after =
-            static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + SUBDIV_MASK_BLOCK);
+        const auto after = static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + w.block);
         const std::uint64_t data = round_up(device + before, align) +
                                    (closed ? 0 : static_cast<std::uint64_t>(lp.open_offset));
         lp.starts[c] = static_cast<std::uint32_t>(data);
@@ -342,7 +368,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
         if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
           check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
       }
-      device = round_up(device, SUBDIV_MASK_BLOCK);
+      device = round_up(device, static_cast<std::uint64_t>(w.block));
       lp.device_points = device;
       check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
       if (level > 0) {
@@ -352,9 +378,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
         for (std::size_t c = 0; c < curves; ++c) {
           const std::int64_t o = lp.count(c);
           const std::int64_t end = batch.closed[c] ? o + w.ghost_after : o + step.shrink();
-          lp.blocks[c + 1] = lp.blocks[c] + static_cast<std::uint32_t>(
-                                                (end - lp.block_base[c] + SUBDIV_MASK_BLOCK - 1) /
-                                                SUBDIV_MASK_BLOCK);
+          lp.blocks[c + 1] =
+              lp.blocks[c] +
+              static_cast<std::uint32_t>((end - lp.block_base[c] + step.block - 1) / step.block);
         }
       }
     }
@@ -380,8 +406,8 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   plan.device_bytes = bytes;
   check_total(bytes, limits);
   // Every level counts, stored or not, as in the choice the chunks of a stream take; a fused
-  // step is there only if it is short enough to unroll (fusable_mask), so the scheme's support
-  // decides.
+  // step is there only if it is short enough to unroll (mask_fusion_levels), so the scheme's
+  // support decides.
   std::uint64_t outputs = 0;
   for (std::size_t l = 1; l < plan.levels.size(); ++l) outputs += plan.levels[l].points;
   plan.unrolled = unroll_mask_kernel(plan.support, outputs);

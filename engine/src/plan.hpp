@@ -35,22 +35,26 @@ struct PlanLimits {
 // Parses "512M", "4G", "1048576" (K, M, G are powers of 1024); throws InputError naming `what`.
 std::uint64_t parse_size(const std::string& text, const std::string& what);
 
-// One step of the mask kernel (shaders/mask_level.comp): b_m = sum_n c_{m-An} a_n, either one
-// level (A = 2, c the scheme's mask) or a fused pair of levels (A = 4, c the two-level mask,
-// MaskScheme::two_level_mask). Each invocation makes one block of SUBDIV_MASK_BLOCK (16)
-// consecutive outputs m0 .. m0+15 (m0 a multiple of A) of one curve from a window of `load`
-// input points starting at m0/A - pre, loaded as whole vec4s.
+// One step of the mask kernel (shaders/mask_level.comp): b_m = sum_n c_{m-An} a_n, g levels in
+// one dispatch: one level (g = 1, A = 2, c the scheme's mask) or fused levels (A = 2^g, c the
+// mask of g levels, MaskScheme::multi_level_mask), whose levels between are never written or
+// read. Each invocation makes one block of `block` consecutive outputs m0 .. m0+block-1 (m0 a
+// multiple of A) of one curve from a window of `load` input points starting at m0/A - pre,
+// loaded as whole vec4s.
 struct MaskStep {
-  int arity = 2;             // A
-  std::vector<double> mask;  // c_0 .. c_{K-1}
-  int pre = 0;               // (K-1)/A rounded up to the alignment
-  int load = 0;              // pre + BLOCK/A rounded up to the alignment
+  int levels = 1;                 // g
+  int arity = 2;                  // A = 2^g
+  int block = SUBDIV_MASK_BLOCK;  // max(SUBDIV_MASK_BLOCK, A * alignment): whole vec4 windows
+  std::vector<double> mask;       // c_0 .. c_{K-1}
+  int pre = 0;                    // (K-1)/A rounded up to the alignment
+  int load = 0;                   // pre + block/A rounded up to the alignment
 
   int support() const { return static_cast<int>(mask.size()); }  // K
   // An open curve of N points becomes one of A*N - shrink, its output 0 being m = shrink.
   int shrink() const { return support() - arity; }
 };
-MaskStep mask_step(std::vector<double> mask, int arity, int dim);
+// The step that makes `levels` levels of `scheme` at once, for points of `dim` coordinates.
+MaskStep mask_step(const MaskScheme& scheme, int levels, int dim);
 
 // The room around each curve of a level, the same for every level of a job, so that every
 // block is alike:
@@ -59,14 +63,16 @@ MaskStep mask_step(std::vector<double> mask, int arity, int dim);
 //   the periodic curve (its blocks make m = -ghost_before .. O + ghost_after - 1);
 // - an open curve's slot has `open_before` points of slack before its data (its first block
 //   starts up to A*alignment - 1 outputs early) and a block after (its last block's overhang).
+// "A block" is the longest of the job's steps' blocks, so that every step finds room.
 // Windows never read outside their curve's slot except an open curve's, which may read a few
 // points of the slot before (values no valid output uses); the buffer starts with `lead_in`
 // points of slack for the first curve. Closed curves' data starts vec4-aligned, open curves'
 // where their first block's window and outputs are (MaskLevelPlan::open_offset).
 struct MaskWindow {
-  int alignment = 1;     // 4 / gcd(dim, 4): points per vec4-aligned step
+  int alignment = 1;              // 4 / gcd(dim, 4): points per vec4-aligned step
+  int block = SUBDIV_MASK_BLOCK;  // the longest block of the job's steps
   int ghost_before = 0;  // 2 max(pre), a multiple of A*alignment: the next window's reach back
-  int ghost_after = 0;   // BLOCK: what the next level's last window reads past the curve
+  int ghost_after = 0;   // block: what the next level's last window reads past the curve
   int open_before = 16;  // >= A*alignment - 1: an open curve's first block's early outputs
   int lead_in = 16;      // >= alignment + max(pre): an open first curve's first window
 };
@@ -87,10 +93,10 @@ struct MaskLevelPlan {
       starts;                       // the device layout: curve c's point 0 is at position starts[c]
   std::uint64_t points = 0;         // logical points (the result)
   std::uint64_t device_points = 0;  // positions in the level buffer, slots and ghosts included
-  bool stored = true;   // false: the first of a fused pair, never held (nothing below is set)
+  bool stored = true;   // false: a level within a fused step, never held (nothing below is set)
   int open_offset = 0;  // open curves' data lies this far (mod alignment) past aligned positions
   // How this level is made (all empty for level 0):
-  int from = -1;  // the level it is made from: the one before, or two before when fused
+  int from = -1;  // the level it is made from: the one before, or g before when fused
   int step = 0;   // MaskPlan::steps[step] makes it
   std::vector<std::int32_t> block_base;  // per curve, m0 of its block 0 (-G closed)
   std::vector<std::uint32_t> blocks;     // curve c's output blocks: blocks[c] .. blocks[c+1]-1
@@ -102,32 +108,34 @@ struct MaskLevelPlan {
 struct MaskPlan {
   int dim = 2;
   int support = 0;  // the scheme's K
-  // steps[0] is one level; steps[1], when there, a fused pair: pairs of levels counted from the
-  // last (L-1 and L, L-3 and L-2, ...) are made by it in one dispatch, so the level between is
-  // never written or read; chunks of a stream pair the same levels (plan_curve_stream sees to
-  // it by splitting an even number of levels from the last).
+  // steps[0] is one level. When levels are fused, groups of `group` levels counted from the
+  // last (L-G+1 .. L, L-2G+1 .. L-G, ...) are each made by one dispatch of the step of G
+  // levels, and the first L mod G levels, if any, by the step of that many; the levels within a
+  // group are never written or read. Chunks of a stream group the same levels
+  // (plan_curve_stream sees to it by splitting a multiple of G levels from the last).
   std::vector<MaskStep> steps;
+  int group = 1;  // G: levels per dispatch (1: no fusion)
   MaskWindow window;
   std::size_t scalar_bytes = 4;
   std::vector<MaskLevelPlan> levels;  // levels[0] is the input
   std::vector<std::uint32_t> closed;  // one flag per curve
   std::uint64_t device_bytes = 0;     // everything the job allocates on the device
   bool unrolled = false;              // the unrolled kernel (see unroll_mask_kernel)
-  bool fused() const { return steps.size() > 1; }
+  bool fused() const { return group > 1; }
 };
 
 // Where the blocks of one curve of a level read and write, positions in the level buffers: the
-// first input point of block q's window and its first output. Both grow by BLOCK/A and BLOCK
-// per block (m0 = base + BLOCK q is a multiple of A), so a run of blocks of one curve is given
-// by its first block's positions.
+// first input point of block q's window and its first output. Both grow by B/A and B per block
+// (B the step's block; m0 = base + B q is a multiple of A), so a run of blocks of one curve is
+// given by its first block's positions.
 struct MaskBlockGeometry {
   std::int64_t in_start, out_origin, base;  // input point 0, output m = 0, m0 of block 0
-  int arity, pre;
+  int arity, pre, block;
   std::int64_t window(std::uint64_t q) const {
-    return in_start + (base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q)) / arity - pre;
+    return in_start + (base + block * static_cast<std::int64_t>(q)) / arity - pre;
   }
   std::int64_t output(std::uint64_t q) const {
-    return out_origin + base + SUBDIV_MASK_BLOCK * static_cast<std::int64_t>(q);
+    return out_origin + base + block * static_cast<std::int64_t>(q);
   }
 };
 // Curve c's blocks in level `level` (>= 1, stored) of the plan.
@@ -141,9 +149,12 @@ MaskBlockGeometry mask_block_geometry(const MaskPlan& plan, int level, std::size
 // chunks of a streamed job take the whole job's choice, so that they compute what it would.
 bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels);
 
-// Whether pairs of levels of this mask can be fused: its two-level mask is short enough for the
-// unrolled kernel. SUBDIV_FUSE_MASKS=0 turns fusion off (for comparisons).
-bool fusable_mask(const MaskScheme& scheme);
+// How many levels of this mask one dispatch may make for points of `dim` coordinates: the
+// largest G <= 4 whose mask of G levels is short enough for the unrolled kernel
+// (SUBDIV_MASK_MAX_FAST_SUPPORT) and whose blocks (2^G * alignment outputs at least) are at
+// most SUBDIV_MASK_MAX_BLOCK; 1 when pairs cannot be fused. SUBDIV_FUSE_MASKS=0 makes it 1,
+// SUBDIV_FUSE_LEVELS=n lowers it to n (for comparisons).
+int mask_fusion_levels(const MaskScheme& scheme, int dim);
 
 // Throws InputError for an open curve of the batch too short to be refined `levels` times.
 void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels);
@@ -186,7 +197,8 @@ struct IfsPlan {
 
 // Both throw InputError for a batch the scheme cannot refine (an open curve too short) and
 // CapacityError, with the bytes needed, for a job beyond the limits.
-// With `fuse` (and a fusable mask, two levels or more), pairs of levels are fused.
+// With `fuse` (and a fusable mask, two levels or more), groups of mask_fusion_levels levels are
+// fused.
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
                    Precision precision, const PlanLimits& limits, bool fuse = false);
 // The scheme's two-level scheme when it could fit the unrolled kernel (m^2 r slots at most),

@@ -19,7 +19,7 @@ namespace subdiv {
 namespace {
 
 constexpr int kMaxLevels = 64;
-// Outputs over all levels from which a one-off mask job fuses pairs of levels on a CPU device,
+// Outputs over all levels from which a one-off mask job fuses levels on a CPU device,
 // where the fused pipeline's compile must be earned back (BENCHMARKS.md, entry 16).
 constexpr std::uint64_t kFuseMasksFrom = std::uint64_t{1} << 27;
 
@@ -483,15 +483,17 @@ class Refiner::Impl {
                     two ? &*two : nullptr);
   }
 
-  // Whether a mask job fuses pairs of levels (never when every level is returned: each must
-  // exist). Where the two-level mask fits the unrolled kernel, it does for the jobs that get
+  // Whether a mask job fuses levels, in groups of mask_fusion_levels (never when every level is
+  // returned: each must exist). Where pairs fit the unrolled kernel, it does for the jobs that get
   // that kernel (see unroll_mask_kernel) and are run many times (`repeated`: Refiner::prepare)
   // or large, since on lavapipe the fused pipeline is one more compile in every process; GPUs
   // compile fast and keep compiled pipelines in their cache. SUBDIV_FUSE_MASKS=1 or 0 forces it
   // on (for any kernel) or off.
   bool fuse_levels(const MaskScheme& scheme, const CurveBatch& curves, const RefineOptions& options,
                    bool repeated) const {
-    if (!vulkan_ || options.all_levels || options.levels < 2 || !fusable_mask(scheme)) return false;
+    if (!vulkan_ || options.all_levels || options.levels < 2 ||
+        mask_fusion_levels(scheme, curves.dim) < 2)
+      return false;
     const char* env = std::getenv("SUBDIV_FUSE_MASKS");
     if (env && std::string(env) == "1") return true;
     const std::uint64_t outputs = outputs_over_levels(scheme, curves, options.levels);
@@ -523,12 +525,13 @@ class Refiner::Impl {
   }
 
   // The backend a streamed mask job's chunks run on. Every chunk gets the kernel and the fused
-  // pairs the whole job would (plan.unrolled, fuse_levels), so that it computes the same numbers.
+  // groups the whole job would (plan.unrolled, fuse_levels), so that it computes the same numbers.
   StreamBackend<CurveBatch> curve_backend(const MaskScheme& scheme, const CurveBatch& curves,
                                           const RefineOptions& options) {
     StreamBackend<CurveBatch> backend;
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
     const bool fuse = fuse_levels(scheme, curves, options, false);
+    backend.group = fuse ? mask_fusion_levels(scheme, curves.dim) : 1;
     backend.measure = [this, &scheme, options, precision, fuse](const CurveBatch& batch, int levels,
                                                                 std::uint64_t may_hold) {
       return plan_mask(scheme, batch, levels, precision, chunk_limits(options, may_hold), fuse)

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -104,13 +105,19 @@ double MaskScheme::growth() const {
   return total / 2.0;
 }
 
-std::vector<double> MaskScheme::two_level_mask() const {
-  // d_l = sum_m s_{l-2m} b_m and b_m = sum_n s_{m-2n} a_n; with i = m - 2n and j = l - 4n,
-  // the coefficient of a_n is sum_i s_i s_{j-2i}.
-  const auto k = coefficients.size();
-  std::vector<double> c(k == 0 ? 0 : 3 * k - 2, 0.0);
-  for (std::size_t i = 0; i < k; ++i)
-    for (std::size_t e = 0; e < k; ++e) c[2 * i + e] += coefficients[i] * coefficients[e];
+std::vector<double> MaskScheme::multi_level_mask(int levels) const {
+  if (levels < 1) throw std::invalid_argument("multi_level_mask: levels must be >= 1");
+  // With c the mask of g levels (b_m = sum_n c_{m - 2^g n} a_n), one level more gives
+  // d_l = sum_m s_{l-2m} b_m; with i = m - 2^g n and j = l - 2^(g+1) n, the coefficient of a_n
+  // is sum_i c_i s_{j-2i}.
+  std::vector<double> c = coefficients;
+  for (int g = 1; g < levels && !c.empty(); ++g) {
+    std::vector<double> next(2 * (c.size() - 1) + coefficients.size(), 0.0);
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (std::size_t e = 0; e < coefficients.size(); ++e)
+        next[2 * i + e] += c[i] * coefficients[e];
+    c = std::move(next);
+  }
   return c;
 }
 

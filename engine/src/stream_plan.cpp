@@ -87,7 +87,7 @@ std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels
 
 CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
                                   const std::vector<std::uint8_t>& closed, int support, int levels,
-                                  std::uint64_t chunk_points) {
+                                  std::uint64_t chunk_points, int group) {
   if (chunk_points < 64)
     throw CapacityError("a chunk must hold at least 64 points, got " + std::to_string(chunk_points),
                         64);
@@ -99,12 +99,13 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
     windows |= refined_size(sizes[c], closed[c] != 0, support, levels) > chunk_points;
   std::uint64_t grown = 1;  // 2^below (only windows use it)
   int below = windows ? levels_below_split(levels, 2, chunk_points / 32, grown) : levels;
-  // An even number of levels below the split (or none above it), so that chunks fuse the same
-  // pairs of levels as the whole job (MaskPlan::steps pairs them from the last).
-  // (Down, except from one level, where windows would then cover no level at all: up to two,
-  // whose 4 outputs per point a chunk of at least 64 still holds many times.)
-  if (below < levels && below % 2 == 1) {
-    below += below == 1 ? 1 : -1;
+  // A multiple of G levels below the split (or none above it), so that chunks fuse the same
+  // groups of levels as the whole job (MaskPlan::steps groups them from the last). Down, except
+  // below G, where windows would then cover no level at all: up to G, whose 2^G <= 16 outputs
+  // per point a chunk of at least 64 still holds.
+  const int g = std::max(1, std::min(group, levels));
+  if (below < levels && below % g != 0) {
+    below = below < g ? g : below - below % g;
     grown = std::uint64_t{1} << below;
   }
   plan.split_level = levels - below;

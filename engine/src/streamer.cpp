@@ -205,7 +205,8 @@ CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input
       std::max<std::uint64_t>(64, first_guess(memory, memory.held + batch_bytes(input),
                                               static_cast<std::uint64_t>(input.dim), total));
   return shrink_until_fits(guess, 64, memory, [&](std::uint64_t points) {
-    CurveStreamPlan plan = plan_curve_stream(sizes, input.closed, scheme.support(), levels, points);
+    CurveStreamPlan plan =
+        plan_curve_stream(sizes, input.closed, scheme.support(), levels, points, backend.group);
     curve_peak(plan, input, levels, memory, backend);
     return plan;
   });

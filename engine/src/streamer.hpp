@@ -35,10 +35,13 @@ struct StreamMemory {
 // chunk after chunk neither allocates nor fragments memory); `measure` plans the same without
 // running and returns the bytes the backend would hold for it, throwing CapacityError when that
 // exceeds `may_hold` or a device limit.
+// `group`: the levels one dispatch of a mask job makes at most (mask_fusion_levels when the job
+// fuses levels, else 1), which a split keeps whole (plan_curve_stream).
 template <typename Batch>
 struct StreamBackend {
   std::function<void(const Batch& batch, int levels, Batch& out)> refine;
   std::function<std::uint64_t(const Batch& batch, int levels, std::uint64_t may_hold)> measure;
+  int group = 1;
 };
 
 // A plan whose every chunk, and the split level, fits `memory`; CapacityError when none does.

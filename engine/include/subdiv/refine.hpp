@@ -68,7 +68,7 @@ struct JobSummary {
     std::uint64_t dispatches =
         0;  // compute dispatches that make it (0 for the input, on the CPU and when streamed)
     std::uint64_t chunks = 1;  // chunks that make it, one after another (streamed levels)
-    bool fused = false;        // made with the next level in one dispatch: never held
+    bool fused = false;        // made in one dispatch with a later level: never held
   };
   std::vector<Level> levels;       // the input first
   std::uint64_t device_bytes = 0;  // everything the job allocates on the device (CPU: in memory)

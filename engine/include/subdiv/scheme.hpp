@@ -24,9 +24,10 @@ struct MaskScheme {
   bool is_affine() const;
   // sum |s_i| / 2: the factor by which rounding errors may grow per level (1 for B-splines).
   double growth() const;
-  // Two levels as one: c_j = sum_i s_i s_{j-2i} (length 3K - 2), which maps a level to the
-  // level after next by d_l = sum_n c_{l-4n} a_n (equal to two levels up to rounding).
-  std::vector<double> two_level_mask() const;
+  // `levels` (>= 1) levels as one: the mask c of length (2^levels - 1)(K - 1) + 1 that maps a
+  // level to the one `levels` further by d_l = sum_n c_{l - 2^levels n} a_n (equal to the
+  // levels one by one up to rounding). Two levels: c_j = sum_i s_i s_{j-2i} (length 3K - 2).
+  std::vector<double> multi_level_mask(int levels) const;
 };
 
 // A tuple IFS in stacked form: every map's piece is made of rows of one p x r matrix.

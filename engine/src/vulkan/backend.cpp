@@ -130,13 +130,13 @@ void store_block_starts(void* target, const MaskPlan& plan, int level) {
 }
 
 // The kernel's specialization for one step: dimension, mask length, window, whether unrolled,
-// batch or single curve, arity, mask.
+// batch or single curve, arity, block, mask.
 Specialization mask_specialization(const MaskPlan& plan, const MaskStep& step, bool batch) {
   Specialization spec;
   spec.set(1, plan.dim).set(2, step.support()).set(3, step.pre).set(4, step.load);
   spec.set(5, static_cast<std::uint32_t>(plan.unrolled));  // bool constants are 32 bits
   spec.set(6, static_cast<std::uint32_t>(batch));
-  spec.set(7, step.arity);
+  spec.set(7, step.arity).set(8, step.block);
   for (int i = 0; i < std::min(step.support(), SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
     const double s = step.mask[static_cast<std::size_t>(i)];
     if (plan.scalar_bytes == 8)
@@ -158,7 +158,7 @@ void store_slots(T* device, const CurveBatch& input, const MaskPlan& plan) {
     const auto n = static_cast<std::int64_t>(input.curve_size(c));
     const bool closed = input.closed[c] != 0;
     const std::int64_t before = closed ? w.ghost_before : w.open_before;
-    const std::int64_t after = (closed ? w.ghost_after : 0) + SUBDIV_MASK_BLOCK;
+    const std::int64_t after = (closed ? w.ghost_after : 0) + w.block;
     const double* curve = input.coords.data() + input.offsets[c] * dim;
     T* slot = device + level.starts[c] * dim;
     for (std::int64_t i = -before; i < n + after; ++i) {
@@ -241,7 +241,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
-    if (!lp.stored) continue;  // made with the next level, by a fused pair's dispatch
+    if (!lp.stored) continue;  // made with a later level, by a fused step's dispatch
     std::vector<Dispatch> level;
     for (const MaskChunk& c : lp.chunks) {
       gpu::MaskLevelParams p{};
@@ -370,7 +370,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   Recording recording{buffers.uploads(), {}, buffers.downloads()};
   for (int l = 1; l <= last; ++l) {
     const IfsLevelPlan& lp = plan.levels[l];
-    if (!lp.stored) continue;  // made with the next level, by a fused pair's dispatch
+    if (!lp.stored) continue;  // made with a later level, by a fused step's dispatch
     std::vector<Dispatch> level;
     const bool rows_out = plan.indexed && l == last;
     const bool pair = l - lp.from == 2;
