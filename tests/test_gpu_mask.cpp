@@ -120,13 +120,15 @@ TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
   std::mt19937_64 rng(seed);
   for (int degree : {1, 3, 5}) {
     const MaskScheme scheme = MaskScheme::bspline(degree);
-    for (int dim : {1, 3}) {
+    // Fused (below), 1-D and 3-D take groups of three levels with blocks of 32 outputs, 2-D
+    // groups of four (three for degree 5) with blocks of 32.
+    for (int dim : {1, 2, 3}) {
       // The unrolled kernel for degrees 3 and 5, the plain one for degree 1.
       ScopedEnv unroll("SUBDIV_UNROLL_FROM", degree == 1 ? "1000000000" : "0");
       CurveBatch input = random_curves(rng, dim, 40, degree + 1, 200, 0.5, 3.0, 2.0);
       input.add_curve(random_curves(rng, dim, 1, 3000, 3000, 0.0).coords, true);
       input.add_curve(random_curves(rng, dim, 1, 2500, 2500, 0.0).coords, false);
-      // Every level one by one, and the last of 5 levels made by one level and two fused pairs.
+      // Every level one by one, and the last of 5 levels made by fused groups (1 + 4 or 2 + 3).
       for (const char* fuse : {"0", "1"}) {
         ScopedEnv fusion("SUBDIV_FUSE_MASKS", fuse);
         RefineOptions options;
