@@ -19,9 +19,9 @@ using uint = std::uint32_t;
 #define SUBDIV_MASK_BLOCK 16
 #define SUBDIV_MASK_MAX_BLOCK 32
 // Masks up to this length get the unrolled fast path (coefficients as specialization constants,
-// of which the kernel declares this many): 64 takes the four-level mask of the cubic B-spline
-// (61 taps) and the three-level masks of every B-spline up to degree 8.
-#define SUBDIV_MASK_MAX_FAST_SUPPORT 64
+// of which the kernel declares this many): 96 takes the four-level masks of B-splines up to
+// degree 5 and of the 4-point scheme (91 taps), and the three-level masks up to degree 12.
+#define SUBDIV_MASK_MAX_FAST_SUPPORT 96
 
 // One dispatch of a mask level over a run of output blocks of a batch of curves (see
 // engine/src/plan.hpp, MaskWindow, for the layout). Positions index the level buffers; *_base

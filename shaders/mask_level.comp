@@ -24,7 +24,7 @@ layout(constant_id = 1) const int DIM = 2;       // coordinates per point
 layout(constant_id = 2) const int K = 4;         // mask length
 layout(constant_id = 3) const int PRE = 2;       // window points before m0/A
 layout(constant_id = 4) const int LOAD = 8;      // window points (whole vec4s)
-layout(constant_id = 5) const bool FAST = true;  // K <= 64: unrolled with the mask below
+layout(constant_id = 5) const bool FAST = true;  // K <= 96: unrolled with the mask below
 layout(constant_id = 6) const bool BATCH = true; // block starts from the buffer, else one curve
 layout(constant_id = 7) const int ARITY = 2;     // outputs per input: 2^g for g levels
 layout(constant_id = 8) const int BLOCK = SUBDIV_MASK_BLOCK;  // outputs per invocation
@@ -92,6 +92,38 @@ layout(constant_id = 70) const SCALAR S60 = SCALAR(0);
 layout(constant_id = 71) const SCALAR S61 = SCALAR(0);
 layout(constant_id = 72) const SCALAR S62 = SCALAR(0);
 layout(constant_id = 73) const SCALAR S63 = SCALAR(0);
+layout(constant_id = 74) const SCALAR S64 = SCALAR(0);
+layout(constant_id = 75) const SCALAR S65 = SCALAR(0);
+layout(constant_id = 76) const SCALAR S66 = SCALAR(0);
+layout(constant_id = 77) const SCALAR S67 = SCALAR(0);
+layout(constant_id = 78) const SCALAR S68 = SCALAR(0);
+layout(constant_id = 79) const SCALAR S69 = SCALAR(0);
+layout(constant_id = 80) const SCALAR S70 = SCALAR(0);
+layout(constant_id = 81) const SCALAR S71 = SCALAR(0);
+layout(constant_id = 82) const SCALAR S72 = SCALAR(0);
+layout(constant_id = 83) const SCALAR S73 = SCALAR(0);
+layout(constant_id = 84) const SCALAR S74 = SCALAR(0);
+layout(constant_id = 85) const SCALAR S75 = SCALAR(0);
+layout(constant_id = 86) const SCALAR S76 = SCALAR(0);
+layout(constant_id = 87) const SCALAR S77 = SCALAR(0);
+layout(constant_id = 88) const SCALAR S78 = SCALAR(0);
+layout(constant_id = 89) const SCALAR S79 = SCALAR(0);
+layout(constant_id = 90) const SCALAR S80 = SCALAR(0);
+layout(constant_id = 91) const SCALAR S81 = SCALAR(0);
+layout(constant_id = 92) const SCALAR S82 = SCALAR(0);
+layout(constant_id = 93) const SCALAR S83 = SCALAR(0);
+layout(constant_id = 94) const SCALAR S84 = SCALAR(0);
+layout(constant_id = 95) const SCALAR S85 = SCALAR(0);
+layout(constant_id = 96) const SCALAR S86 = SCALAR(0);
+layout(constant_id = 97) const SCALAR S87 = SCALAR(0);
+layout(constant_id = 98) const SCALAR S88 = SCALAR(0);
+layout(constant_id = 99) const SCALAR S89 = SCALAR(0);
+layout(constant_id = 100) const SCALAR S90 = SCALAR(0);
+layout(constant_id = 101) const SCALAR S91 = SCALAR(0);
+layout(constant_id = 102) const SCALAR S92 = SCALAR(0);
+layout(constant_id = 103) const SCALAR S93 = SCALAR(0);
+layout(constant_id = 104) const SCALAR S94 = SCALAR(0);
+layout(constant_id = 105) const SCALAR S95 = SCALAR(0);
 
 const int WINDOW_VECS = LOAD * DIM / 4;
 const int BLOCK_VECS = BLOCK * DIM / 4;
@@ -131,8 +163,16 @@ SCALAR s(int e) {
     case 48: return S48; case 49: return S49; case 50: return S50; case 51: return S51;
     case 52: return S52; case 53: return S53; case 54: return S54; case 55: return S55;
     case 56: return S56; case 57: return S57; case 58: return S58; case 59: return S59;
-    case 60: return S60; case 61: return S61; case 62: return S62;
-    default: return S63;
+    case 60: return S60; case 61: return S61; case 62: return S62; case 63: return S63;
+    case 64: return S64; case 65: return S65; case 66: return S66; case 67: return S67;
+    case 68: return S68; case 69: return S69; case 70: return S70; case 71: return S71;
+    case 72: return S72; case 73: return S73; case 74: return S74; case 75: return S75;
+    case 76: return S76; case 77: return S77; case 78: return S78; case 79: return S79;
+    case 80: return S80; case 81: return S81; case 82: return S82; case 83: return S83;
+    case 84: return S84; case 85: return S85; case 86: return S86; case 87: return S87;
+    case 88: return S88; case 89: return S89; case 90: return S90; case 91: return S91;
+    case 92: return S92; case 93: return S93; case 94: return S94;
+    default: return S95;
   }
 }
 

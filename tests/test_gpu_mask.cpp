@@ -25,8 +25,8 @@ std::vector<MaskCase> mask_cases() {
   cases.push_back({MaskScheme::bspline(3), 4, 10});
   cases.push_back({MaskScheme::bspline(2), 3, 0});
   cases.push_back({MaskScheme::from_coefficients({1, 2, 2, 2, 1}, 4, "custom"), 2, 4});
-  // K = 66 (affine: each phase sums 33/33): the generic, not unrolled path.
-  cases.push_back({MaskScheme::from_coefficients(std::vector<double>(66, 1.0), 33, "long"), 3, 3});
+  // K = 98 (affine: each phase sums 49/49): the generic, not unrolled path.
+  cases.push_back({MaskScheme::from_coefficients(std::vector<double>(98, 1.0), 49, "long"), 3, 3});
   return cases;
 }
 
@@ -121,14 +121,14 @@ TEST_F(GpuTest, SplitLevelsAreIdenticalToUnsplit) {
   for (int degree : {1, 3, 5}) {
     const MaskScheme scheme = MaskScheme::bspline(degree);
     // Fused (below), 1-D and 3-D take groups of three levels with blocks of 32 outputs, 2-D
-    // groups of four (three for degree 5) with blocks of 32.
+    // groups of four with blocks of 32.
     for (int dim : {1, 2, 3}) {
       // The unrolled kernel for degrees 3 and 5, the plain one for degree 1.
       ScopedEnv unroll("SUBDIV_UNROLL_FROM", degree == 1 ? "1000000000" : "0");
       CurveBatch input = random_curves(rng, dim, 40, degree + 1, 200, 0.5, 3.0, 2.0);
       input.add_curve(random_curves(rng, dim, 1, 3000, 3000, 0.0).coords, true);
       input.add_curve(random_curves(rng, dim, 1, 2500, 2500, 0.0).coords, false);
-      // Every level one by one, and the last of 5 levels made by fused groups (1 + 4 or 2 + 3).
+      // Every level one by one, and the last of 5 levels made by fused groups (1 + 4, 2 + 3).
       for (const char* fuse : {"0", "1"}) {
         ScopedEnv fusion("SUBDIV_FUSE_MASKS", fuse);
         RefineOptions options;

@@ -170,18 +170,20 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
     }
 }
 
-// How many levels one dispatch makes: as many as the 64 unrolled taps and blocks of at most 32
+// How many levels one dispatch makes: as many as the 96 unrolled taps and blocks of at most 32
 // outputs allow, up to 4.
 TEST(MaskPlan, FusionLevelsFollowTheKernelLimits) {
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 4);  // 61 taps, blocks of 32
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 4), 4);  // blocks of 16
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 3), 3);  // 16 x 4 would need blocks of 64
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 1), 3);
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(4), 4), 3);  // four levels: 76 taps
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(8), 4), 3);  // three levels: 64 taps
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(9), 4), 2);
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(20), 4), 2);  // two levels: 64 taps
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(21), 4), 1);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(5), 2), 4);  // four levels: 91 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::four_point(), 2), 4);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(6), 4), 3);  // four levels: 106 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(12), 4), 3);  // three levels: 92 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(13), 4), 2);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(30), 4), 2);  // two levels: 94 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(31), 4), 1);
   ScopedEnv fewer("SUBDIV_FUSE_LEVELS", "2");
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 2);
   ScopedEnv off("SUBDIV_FUSE_MASKS", "0");
@@ -193,9 +195,9 @@ TEST(MaskPlan, NoFusionWhereNothingFuses) {
   SCOPED_TRACE(seed_note(seed));
   std::mt19937_64 rng(seed);
   // No fusion for one level, or for a mask whose two-level mask is too long to unroll.
-  const CurveBatch batch = random_curves(rng, 2, 3, 30, 40, 0.5);
+  const CurveBatch batch = random_curves(rng, 2, 3, 40, 50, 0.5);
   EXPECT_FALSE(plan_mask(MaskScheme::bspline(3), batch, 1, Precision::F32, {}, true).fused());
-  EXPECT_FALSE(plan_mask(MaskScheme::bspline(21), batch, 4, Precision::F32, {}, true).fused());
+  EXPECT_FALSE(plan_mask(MaskScheme::bspline(31), batch, 4, Precision::F32, {}, true).fused());
 }
 
 TEST(MaskPlan, RefusesWhatCannotFit) {
