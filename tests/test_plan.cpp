@@ -179,7 +179,7 @@ TEST(MaskPlan, FusionLevelsFollowTheKernelLimits) {
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 1), 3);
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(5), 2), 4);  // four levels: 91 taps
   EXPECT_EQ(mask_fusion_levels(MaskScheme::four_point(), 2), 4);
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(6), 4), 3);  // four levels: 106 taps
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(6), 4), 3);   // four levels: 106 taps
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(12), 4), 3);  // three levels: 92 taps
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(13), 4), 2);
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(30), 4), 2);  // two levels: 94 taps
