@@ -251,13 +251,12 @@ int mask_fusion_levels(const MaskScheme& scheme, int dim) {
   int most = 4;
   if (const char* env = std::getenv("SUBDIV_FUSE_LEVELS"))
     most = std::clamp(std::atoi(env), 1, most);
-  const std::int64_t k = scheme.support();
+  // One more level while the step that would make them fits the unrolled kernel: its mask
+  // within the tap constants, its block within the largest (mask_step sizes both).
   int g = 1;
-  while (k >= 1 && g < most) {
-    const std::int64_t arity = std::int64_t{2} << g;  // 2^(g+1)
-    if ((arity - 1) * (k - 1) + 1 > SUBDIV_MASK_MAX_FAST_SUPPORT ||
-        arity * alignment_for(dim) > SUBDIV_MASK_MAX_BLOCK)
-      break;
+  while (scheme.support() >= 1 && g < most) {
+    const MaskStep next = mask_step(scheme, g + 1, dim);
+    if (next.support() > SUBDIV_MASK_MAX_FAST_SUPPORT || next.block > SUBDIV_MASK_MAX_BLOCK) break;
     ++g;
   }
   return g;
