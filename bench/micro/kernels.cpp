@@ -101,8 +101,10 @@ Case& mask_case(int degree, int levels, int dim, bool closed) {
   return c;
 }
 
-// `roots` random root pieces of `scheme`, refined `levels` times.
-Case& ifs_case(const std::string& name, const IfsScheme& scheme, int levels, int roots) {
+// `roots` random root pieces of `scheme`, refined `levels` times; `indexed`: the last level as an
+// indexed mesh (Refiner::refine_indexed), checked vertex by vertex against the reference's pieces.
+Case& ifs_case(const std::string& name, const IfsScheme& scheme, int levels, int roots,
+               bool indexed = false) {
   auto& cases = registry().ifs;
   if (auto it = cases.find(name); it != cases.end()) return it->second;
   Case& c = cases[name];
@@ -112,11 +114,21 @@ Case& ifs_case(const std::string& name, const IfsScheme& scheme, int levels, int
   input.coords = random_coords(static_cast<std::size_t>(roots * scheme.tuple_size * 2), 99);
   RefineOptions options;
   options.levels = levels;
+  options.indexed = indexed;
   c.job = std::make_unique<PreparedJob>(registry().refiner.prepare(scheme, input, options));
   c.job->run();
-  c.error = compare(c.job->pieces().last().coords,
-                    reference::refine_pieces(scheme, input, levels).back().coords, levels,
-                    scheme.growth(), input.coords);
+  const std::vector<double> want = reference::refine_pieces(scheme, input, levels).back().coords;
+  std::vector<double> got;
+  if (indexed) {
+    const IndexedPieces mesh = c.job->indexed();
+    for (std::size_t piece = 0; piece < mesh.piece_count(); ++piece)
+      for (int v = 0; v < mesh.tuple_size; ++v)
+        for (int d = 0; d < mesh.dim; ++d)
+          got.push_back(mesh.coords[mesh.vertex(piece, v) * 2 + static_cast<std::size_t>(d)]);
+  } else {
+    got = c.job->pieces().last().coords;
+  }
+  c.error = compare(got, want, levels, scheme.growth(), input.coords);
   const double per_piece = static_cast<double>(scheme.tuple_size) * 2 * 4;
   double pieces = roots;
   for (int l = 1; l <= levels; ++l) {
@@ -168,15 +180,17 @@ BENCHMARK(BM_Sierpinski)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
+// Args: form (0 matrix, 1 stacked, 2 stacked as an indexed mesh), levels. The bytes are the
+// stacked form's, for all three, so their rates compare as their times do.
 void BM_FourThirds(benchmark::State& state) {
-  const bool stacked = state.range(0) != 0;
-  time_case(state, ifs_case(stacked ? "fourthirds-stacked" : "fourthirds-matrix",
-                            IfsScheme::four_thirds(stacked), 9, 1));
+  const int form = static_cast<int>(state.range(0)), levels = static_cast<int>(state.range(1));
+  const char* names[] = {"fourthirds-matrix", "fourthirds-stacked", "fourthirds-indexed"};
+  time_case(state, ifs_case(names[form] + std::to_string(levels), IfsScheme::four_thirds(form > 0),
+                            levels, 1, form == 2));
 }
 BENCHMARK(BM_FourThirds)
-    ->ArgName("stacked")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"form", "levels"})
+    ->ArgsProduct({{0, 1, 2}, {9, 10, 11}})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
