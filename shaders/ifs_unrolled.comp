@@ -23,6 +23,10 @@ layout(constant_id = 5) const int GROUP = 2;  // parents per invocation
 // Points stored per parent: its children's, M*R, each copied from its row SLOT(s); or, for an
 // indexed mesh's last level, each distinct row once (OUTS = ROWS, SLOT(s) = s).
 layout(constant_id = 6) const int OUTS = 9;
+// Whether SLOT(s) = s for every s (an indexed mesh's last level; the matrix form): then the
+// points stored are the rows in order, and each vec4 is stored as soon as its four scalars are
+// computed, so that no row stays live until the end (BENCHMARKS.md, entry 29).
+layout(constant_id = 7) const bool DIRECT = false;
 #define W(n) layout(constant_id = 100 + n) const SCALAR W##n = SCALAR(0);
 #define SLOT(n) layout(constant_id = 300 + n) const int SLOT##n = 0;
 W(0)
@@ -240,6 +244,24 @@ void main() {
   const uint in_at = (first * uint(IN_SCALARS) - p.in_base) / 4u;
   [[unroll]] for (int v = 0; v < IN_SCALARS / 4; ++v) parents[v] = load_vec4(in_at + uint(v));
 
+  const uint out_at = (first * uint(OUT_SCALARS) - p.out_base) / 4u;
+  if (DIRECT) {
+    [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) {
+      VEC4 c;
+      [[unroll]] for (int k = 0; k < 4; ++k) {
+        const int o = 4 * v + k, t = o / (ROWS * DIM), q = (o / DIM) % ROWS, d = o % DIM;
+        SCALAR acc = SCALAR(0);
+        [[unroll]] for (int j = 0; j < R; ++j) {
+          const int i = (t * R + j) * DIM + d;
+          acc += weight(q * R + j) * parents[i / 4][i % 4];
+        }
+        c[k] = acc;
+      }
+      store_vec4(out_at + uint(v), c);
+    }
+    return;
+  }
+
   SCALAR rows[GROUP * ROWS * DIM];
   [[unroll]] for (int t = 0; t < GROUP; ++t)
     [[unroll]] for (int q = 0; q < ROWS; ++q)
@@ -259,6 +281,5 @@ void main() {
         const int o = (t * OUTS + s) * DIM + d;
         children[o / 4][o % 4] = rows[(t * ROWS + slot(s)) * DIM + d];
       }
-  const uint out_at = (first * uint(OUT_SCALARS) - p.out_base) / 4u;
   [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) store_vec4(out_at + uint(v), children[v]);
 }

@@ -77,9 +77,7 @@ std::string VulkanBackend::kernel_name(const MaskPlan& plan) const {
 }
 
 std::string VulkanBackend::kernel_name(const IfsPlan& plan) const {
-  // An indexed mesh keeps vec4s of four floats: in 64-bit words the four maps' indexed job took
-  // 9.3-9.7 ms against 8.3-8.8 (L = 11), where the stacked one gains (9.1-9.7 against 10.5-10.9).
-  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_ && !plan.indexed)
+  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_)
                         : variant("ifs_level", plan.scalar_bytes);
 }
 
@@ -289,8 +287,11 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
 
 // The unrolled IFS kernel's specialization: sizes, the stacked matrix and every child slot's row.
 // With `rows_out` (an indexed mesh's last level), each parent stores its rows once, in order.
-// `scheme` is the plan's scheme or its two-level scheme (a fused pair of levels).
-Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, bool rows_out) {
+// `scheme` is the plan's scheme or its two-level scheme (a fused pair of levels). `direct`:
+// where every slot takes its own row, store the rows as they are computed (DIRECT, id 7); it
+// gained on llvmpipe in 64-bit words and lost in vec4s of floats (BENCHMARKS.md, entry 29).
+Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, bool rows_out,
+                                  bool direct) {
   const int maps = scheme.map_count(), rows = scheme.row_count();
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
@@ -305,8 +306,14 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
   }
   if (rows_out) {
     for (int q = 0; q < rows; ++q) spec.set(static_cast<std::uint32_t>(300 + q), q);
+    spec.set(7, static_cast<std::uint32_t>(direct));
     return spec;
   }
+  bool own_rows = true;  // the matrix form
+  for (int j = 0; j < maps; ++j)
+    for (int v = 0; v < plan.tuple_size; ++v)
+      own_rows = own_rows && scheme.maps[j][v] == j * plan.tuple_size + v;
+  spec.set(7, static_cast<std::uint32_t>(direct && own_rows));
   for (int j = 0; j < maps; ++j)
     for (int v = 0; v < plan.tuple_size; ++v)
       spec.set(static_cast<std::uint32_t>(300 + j * plan.tuple_size + v), scheme.maps[j][v]);
@@ -321,20 +328,23 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   const std::uint32_t bindings = unrolled ? 2 : 4;
   const std::uint32_t push =
       unrolled ? sizeof(gpu::IfsUnrolledParams) : sizeof(gpu::IfsLevelParams);
-  const Kernel& k = unrolled ? kernel(name, bindings, push, ifs_specialization(plan, scheme, false))
-                             : kernel(name, bindings, push);
+  const bool direct = words64_ && plan.scalar_bytes == 4;
+  const Kernel& k =
+      unrolled ? kernel(name, bindings, push, ifs_specialization(plan, scheme, false, direct))
+               : kernel(name, bindings, push);
   // An indexed mesh's last level: the same kernel storing each parent's rows once (of the
   // two-level scheme when that level is made by a fused pair).
   const int last_level = static_cast<int>(plan.levels.size()) - 1;
   const bool last_pair = last_level - plan.levels.back().from == 2;
   const IfsScheme& last_scheme = last_pair ? *plan.two_levels : scheme;
   const Kernel* rows_kernel =
-      plan.indexed ? &kernel(name, bindings, push, ifs_specialization(plan, last_scheme, true))
-                   : nullptr;
+      plan.indexed
+          ? &kernel(name, bindings, push, ifs_specialization(plan, last_scheme, true, direct))
+          : nullptr;
   // Fused pairs of levels: the same kernel specialised with the two-level scheme.
   const Kernel* pair_kernel =
       plan.two_levels
-          ? &kernel(name, bindings, push, ifs_specialization(plan, *plan.two_levels, false))
+          ? &kernel(name, bindings, push, ifs_specialization(plan, *plan.two_levels, false, direct))
           : nullptr;
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
