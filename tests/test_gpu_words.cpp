@@ -64,8 +64,10 @@ TEST_F(Words64, TheVariableChoosesTheKernel) {
             "ifs_unrolled" + wide_suffix());
   EXPECT_EQ(narrow_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
             "ifs_unrolled_f32");
-  options.indexed = true;  // an indexed mesh keeps four floats a vec4 (measured faster)
+  options.indexed = true;  // an indexed mesh too
   EXPECT_EQ(wide_->summarize(IfsScheme::four_thirds(true), triangle, options).kernel,
+            "ifs_unrolled" + wide_suffix());
+  EXPECT_EQ(narrow_->summarize(IfsScheme::four_thirds(true), triangle, options).kernel,
             "ifs_unrolled_f32");
   options.indexed = false;
   if (wide_->device()->float64) {  // float64 data is already moved in 64-bit components
@@ -125,6 +127,13 @@ TEST_F(Words64, IfsKernelsAgreeBitForBit) {
         const PieceBatch wide = wide_->refine(scheme, input, options).last();
         const PieceBatch narrow = narrow_->refine(scheme, input, options).last();
         EXPECT_EQ(wide.coords, narrow.coords);
+        // The indexed mesh: in words its rows are stored as computed (DIRECT), in vec4s from
+        // the row array; both with each group's rows on whole 64-byte lines. (Level by level
+        // and in 2-D only: each of its kernels takes seconds to compile on lavapipe.)
+        if (fuse == std::string("0") && dim == 2) {
+          EXPECT_EQ(wide_->refine_indexed(scheme, input, options).coords,
+                    narrow_->refine_indexed(scheme, input, options).coords);
+        }
         const auto cpu = reference::refine_pieces(scheme, input, options.levels);
         EXPECT_LE(
             max_abs_diff(wide.coords, cpu.back().coords),

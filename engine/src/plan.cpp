@@ -505,12 +505,15 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
     }
     lp.pieces = pieces;
     lp.tuple = static_cast<int>(r);
+    std::uint64_t writers = 0;  // parents that write the level, in whole groups (level 0: itself)
     if (level == 0) {
       lp.device_pieces = round_up(pieces, group);
+      writers = lp.device_pieces;
     } else {
       // What the level's dispatches write: the children of whole groups of parents.
       const IfsLevelPlan& from = plan.levels[static_cast<std::size_t>(lp.from)];
       const std::uint64_t parents = round_up(from.pieces, group);
+      writers = parents;
       lp.device_pieces = parents * (level - lp.from == 2 ? m * m : m);
       if (plan.indexed && level == levels) {
         // An indexed mesh's last level: per piece of the level it is made from, the distinct
@@ -521,9 +524,16 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
       }
     }
     const auto tuple = static_cast<std::uint64_t>(lp.tuple);
+    lp.group_scalars =
+        lp.device_pieces / writers * group * tuple * static_cast<std::uint64_t>(plan.dim);
+    lp.group_stride = plan.indexed && level == levels
+                          ? round_up(lp.group_scalars, 64 / plan.scalar_bytes)
+                          : lp.group_scalars;
+    lp.device_scalars = writers / group * lp.group_stride;
     if (lp.stored) {
-      check_level_capacity(level, lp.device_pieces * tuple, plan.dim, plan.scalar_bytes, limits);
-      bytes += round_up(lp.device_pieces * tuple * plan.dim * plan.scalar_bytes, 256);
+      check_level_capacity(level, lp.device_scalars / static_cast<std::uint64_t>(plan.dim),
+                           plan.dim, plan.scalar_bytes, limits);
+      bytes += round_up(lp.device_scalars * plan.scalar_bytes, 256);
     }
     plan.levels.push_back(lp);
   }
@@ -539,12 +549,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
     IfsLevelPlan& lp = plan.levels[level];
     if (!lp.stored) continue;
     const IfsLevelPlan& in = plan.levels[lp.from];
-    // The points a parent stores: its children's (grandchildren's when fused), or its rows.
-    const std::uint64_t maps = level - lp.from == 2 ? m * m : m;
-    const std::uint64_t outs =
-        level == levels && plan.indexed ? static_cast<std::uint64_t>(lp.tuple) : maps * r;
     const std::uint64_t per_binding =
-        points_per_binding(limits, outs * static_cast<std::uint64_t>(plan.dim) * plan.scalar_bytes);
+        points_per_binding(limits, lp.group_stride * plan.scalar_bytes) * group;
     const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
     if (cap < 1)
       throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);

@@ -172,7 +172,13 @@ struct IfsLevelPlan {
   int from = -1;       // the level it is made from: the one before, or two before when fused
   bool stored = true;  // false: the first of a fused pair, never held (the next is made
                        // from the level before it in one dispatch)
-  std::vector<IfsChunk> chunks;  // parents of the previous level, in whole groups
+  // What one group of parents (IfsPlan::group of them, or one) writes into the level, in
+  // scalars, and how far apart the groups' outputs lie in the level buffer: packed, except in
+  // an indexed mesh's last level, whose groups start on 64-byte lines (llvmpipe stored them
+  // 1.3x faster so, BENCHMARKS.md entry 29). Level 0 counts groups of its own pieces.
+  std::uint64_t group_scalars = 0, group_stride = 0;
+  std::uint64_t device_scalars = 0;  // what the level buffer holds
+  std::vector<IfsChunk> chunks;      // parents of the previous level, in whole groups
 };
 
 struct IfsPlan {

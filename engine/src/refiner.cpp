@@ -369,10 +369,7 @@ class Refiner::Impl {
       if (vulkan_) summary.kernel = vulkan_->kernel_name(plan);
       for (const IfsLevelPlan& lp : plan.levels)
         summary.levels.push_back({lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
-                                  lp.stored
-                                      ? lp.device_pieces * static_cast<std::uint64_t>(lp.tuple) *
-                                            plan.dim * plan.scalar_bytes
-                                      : 0,
+                                  lp.stored ? lp.device_scalars * plan.scalar_bytes : 0,
                                   lp.chunks.size(), 1, !lp.stored});
       summary.chunk_points = plan.levels.back().pieces * r;
       summary.stream_peak_bytes = peak.total;

@@ -296,7 +296,11 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
   spec.set(5, plan.group);
-  spec.set(6, rows_out ? rows : maps * plan.tuple_size);
+  const int outs = rows_out ? rows : maps * plan.tuple_size;
+  spec.set(6, outs);
+  // OUT_STRIDE (id 8): scalars from one group's output to the next's (IfsLevelPlan).
+  spec.set(8, rows_out ? static_cast<std::uint32_t>(plan.levels.back().group_stride)
+                       : static_cast<std::uint32_t>(plan.group * outs * plan.dim));
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
     const auto id = static_cast<std::uint32_t>(100 + i);
     if (plan.scalar_bytes == 8)
@@ -349,7 +353,6 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const auto r = static_cast<std::uint64_t>(plan.tuple_size);
-  const auto m = static_cast<std::uint64_t>(plan.map_count);
   const int last = static_cast<int>(plan.levels.size()) - 1;
 
   std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim, reuse_ ? &pool_ : nullptr));
@@ -358,10 +361,12 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   for (int l = 0; l <= last; ++l) {
     if (!plan.levels[l].stored) continue;
     const bool returned = l == last || all_levels;
-    const auto tuple = static_cast<std::uint64_t>(plan.levels[l].tuple);
-    points[l] = buffers.add(plan.levels[l].device_pieces * tuple * dim * S, l == 0, returned);
+    const IfsLevelPlan& lp = plan.levels[l];
+    points[l] = buffers.add(lp.device_scalars * S, l == 0, returned);
     if (returned)
-      job->outputs_.push_back({points[l], nullptr, plan.levels[l].pieces * tuple * dim});
+      job->outputs_.push_back({points[l], nullptr,
+                               lp.pieces * static_cast<std::uint64_t>(lp.tuple) * dim,
+                               lp.group_scalars, lp.group_stride});
   }
   const std::size_t rows = unrolled ? 0 : buffers.add(scheme.rows.size() * S, true, false);
   const std::size_t slots = unrolled ? 0 : buffers.add(plan.slots.size() * 4, true, false);
@@ -384,21 +389,19 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
     std::vector<Dispatch> level;
     const bool rows_out = plan.indexed && l == last;
     const bool pair = l - lp.from == 2;
-    const std::uint64_t outs =
-        rows_out ? static_cast<std::uint64_t>(lp.tuple) : (pair ? m * m : m) * r;
+    const auto group = static_cast<std::uint64_t>(std::max(plan.group, 1));
     for (const IfsChunk& c : lp.chunks) {
       Dispatch d;
       std::uint32_t in_base = 0, out_base = 0;
       d.bindings = {
           bind_elements(set, points[lp.from], c.parent_first * r * dim, c.parent_count * r * dim, S,
                         align, &in_base),
-          bind_elements(set, points[l], c.parent_first * outs * dim, c.parent_count * outs * dim, S,
-                        align, &out_base),
+          bind_elements(set, points[l], c.parent_first / group * lp.group_stride,
+                        c.parent_count / group * lp.group_stride, S, align, &out_base),
       };
       d.kernel = rows_out ? rows_kernel : pair ? pair_kernel : nullptr;
       if (unrolled) {
         gpu::IfsUnrolledParams p{};
-        const auto group = static_cast<std::uint64_t>(plan.group);
         p.group_first = static_cast<std::uint32_t>(c.parent_first / group);
         p.group_count = static_cast<std::uint32_t>(c.parent_count / group);
         p.in_base = in_base;
@@ -463,17 +466,28 @@ void DeviceJob::load_curves_into(const Output& o, CurveBatch& batch) const {
     load_curves(static_cast<const float*>(device), *o.curves, dim, batch.coords.data());
 }
 
+// The first `scalars` of runs of `run` scalars, `stride` apart, packed into `out`.
+template <typename T>
+void load_runs(const T* device, std::uint64_t scalars, std::uint64_t run, std::uint64_t stride,
+               double* out) {
+  for (std::uint64_t i = 0; i < scalars; i += run) {
+    const T* from = device + i / run * stride;
+    for (std::uint64_t k = 0; k < std::min(run, scalars - i); ++k)
+      out[i + k] = static_cast<double>(from[k]);
+  }
+}
+
 void DeviceJob::load_pieces_into(const Output& o, PieceBatch& batch) const {
   batch.dim = dim_;
   batch.tuple_size = tuple_size_;
   batch.coords.resize(o.scalars);
   const void* device = buffers_.host_pointer(o.buffer);
-  if (scalar_bytes_ == 8) {
+  if (scalar_bytes_ == 8 && o.run == o.stride)
     std::memcpy(batch.coords.data(), device, o.scalars * 8);
-  } else {
-    const auto* in = static_cast<const float*>(device);
-    for (std::size_t i = 0; i < o.scalars; ++i) batch.coords[i] = in[i];
-  }
+  else if (scalar_bytes_ == 8)
+    load_runs(static_cast<const double*>(device), o.scalars, o.run, o.stride, batch.coords.data());
+  else
+    load_runs(static_cast<const float*>(device), o.scalars, o.run, o.stride, batch.coords.data());
 }
 
 CurveResult DeviceJob::curves() const {

@@ -37,7 +37,8 @@ class DeviceJob {
   struct Output {
     std::size_t buffer = 0;
     const MaskLevelPlan* curves = nullptr;  // the level's layouts (mask jobs)
-    std::uint64_t scalars = 0;              // IFS jobs
+    // IFS jobs: the level's scalars, in runs of `run` every `stride` (IfsLevelPlan::group_*).
+    std::uint64_t scalars = 0, run = 0, stride = 0;
   };
   void load_curves_into(const Output& o, CurveBatch& batch) const;
   void load_pieces_into(const Output& o, PieceBatch& batch) const;
