@@ -27,9 +27,6 @@ layout(constant_id = 6) const int OUTS = 9;
 // points stored are the rows in order, and each vec4 is stored as soon as its four scalars are
 // computed, so that no row stays live until the end (BENCHMARKS.md, entry 29).
 layout(constant_id = 7) const bool DIRECT = false;
-// Scalars from one group's output to the next's: GROUP*OUTS*DIM (packed), or more, to whole
-// 64-byte lines, for an indexed mesh's last level (BENCHMARKS.md, entry 29).
-layout(constant_id = 8) const int OUT_STRIDE = 36;
 #define W(n) layout(constant_id = 100 + n) const SCALAR W##n = SCALAR(0);
 #define SLOT(n) layout(constant_id = 300 + n) const int SLOT##n = 0;
 W(0)
@@ -247,7 +244,9 @@ void main() {
   const uint in_at = (first * uint(IN_SCALARS) - p.in_base) / 4u;
   [[unroll]] for (int v = 0; v < IN_SCALARS / 4; ++v) parents[v] = load_vec4(in_at + uint(v));
 
-  const uint out_at = (first * uint(OUT_STRIDE) - p.out_base) / 4u;
+  // p.out_stride: GROUP*OUTS*DIM (packed), or more, to whole 64-byte lines, in a last level
+  // (BENCHMARKS.md, entries 29 and 30).
+  const uint out_at = (first * p.out_stride - p.out_base) / 4u;
   if (DIRECT) {
     [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) {
       VEC4 c;

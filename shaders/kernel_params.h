@@ -63,8 +63,9 @@ struct IfsLevelParams {
 struct IfsUnrolledParams {
   uint group_first;  // first group of GROUP parents
   uint group_count;
-  uint in_base;   // scalar index at which the input binding starts
-  uint out_base;  // scalar index at which the output binding starts
+  uint in_base;     // scalar index at which the input binding starts
+  uint out_base;    // scalar index at which the output binding starts
+  uint out_stride;  // scalars from one group's output to the next's (IfsLevelPlan::group_stride)
 };
 
 #ifdef __cplusplus

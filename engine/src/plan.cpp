@@ -526,7 +526,7 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
     const auto tuple = static_cast<std::uint64_t>(lp.tuple);
     lp.group_scalars =
         lp.device_pieces / writers * group * tuple * static_cast<std::uint64_t>(plan.dim);
-    lp.group_stride = plan.indexed && level == levels
+    lp.group_stride = level == levels && level > 0 && plan.group > 0
                           ? round_up(lp.group_scalars, 64 / plan.scalar_bytes)
                           : lp.group_scalars;
     lp.device_scalars = writers / group * lp.group_stride;

@@ -174,8 +174,9 @@ struct IfsLevelPlan {
                        // from the level before it in one dispatch)
   // What one group of parents (IfsPlan::group of them, or one) writes into the level, in
   // scalars, and how far apart the groups' outputs lie in the level buffer: packed, except in
-  // an indexed mesh's last level, whose groups start on 64-byte lines (llvmpipe stored them
-  // 1.3x faster so, BENCHMARKS.md entry 29). Level 0 counts groups of its own pieces.
+  // the last level, whose groups start on 64-byte lines, read back packed (llvmpipe stored an
+  // indexed mesh 1.2-1.3x faster so, and Sierpinski 1.08x: BENCHMARKS.md, entries 29 and 30).
+  // Level 0 counts groups of its own pieces; ifs_level.comp (IfsPlan::group = 0) packs them.
   std::uint64_t group_scalars = 0, group_stride = 0;
   std::uint64_t device_scalars = 0;  // what the level buffer holds
   std::vector<IfsChunk> chunks;      // parents of the previous level, in whole groups

@@ -17,7 +17,7 @@ static_assert(offsetof(gpu::MaskLevelParams, in_base) == 2 * 4);
 static_assert(offsetof(gpu::MaskLevelParams, first_output) == 6 * 4);
 static_assert(sizeof(gpu::IfsLevelParams) == 8 * 4);
 static_assert(offsetof(gpu::IfsLevelParams, row_count) == 7 * 4);
-static_assert(sizeof(gpu::IfsUnrolledParams) == 4 * 4);
+static_assert(sizeof(gpu::IfsUnrolledParams) == 5 * 4);
 static_assert(sizeof(gpu::MaskLevelParams) <= 128, "Vulkan guarantees 128 bytes of push constants");
 
 namespace {
@@ -296,11 +296,7 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
   spec.set(5, plan.group);
-  const int outs = rows_out ? rows : maps * plan.tuple_size;
-  spec.set(6, outs);
-  // OUT_STRIDE (id 8): scalars from one group's output to the next's (IfsLevelPlan).
-  spec.set(8, rows_out ? static_cast<std::uint32_t>(plan.levels.back().group_stride)
-                       : static_cast<std::uint32_t>(plan.group * outs * plan.dim));
+  spec.set(6, rows_out ? rows : maps * plan.tuple_size);
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
     const auto id = static_cast<std::uint32_t>(100 + i);
     if (plan.scalar_bytes == 8)
@@ -406,6 +402,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
         p.group_count = static_cast<std::uint32_t>(c.parent_count / group);
         p.in_base = in_base;
         p.out_base = out_base;
+        p.out_stride = static_cast<std::uint32_t>(lp.group_stride);
         d.push = as_push(p);
         d.groups = groups_for(p.group_count, k.local_size());
       } else {
