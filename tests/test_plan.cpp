@@ -235,6 +235,58 @@ TEST(IfsPlan, FusedPairsOfLevelsCountFromTheLast) {
   EXPECT_FALSE(plan_ifs(scheme, tri, 4, Precision::F32, PlanLimits{}).two_levels.has_value());
 }
 
+// The last level of an unrolled job puts each group's output on whole 64-byte lines (the
+// gap after it is never written, and the download packs the groups); the levels before it,
+// which the next level's kernel reads, stay packed.
+TEST(IfsPlan, LastLevelGroupsStartOnWholeLines) {
+  struct Case {
+    IfsScheme scheme;
+    int dim;
+    Precision precision;
+    bool indexed;
+  };
+  const Case cases[] = {{IfsScheme::sierpinski(), 2, Precision::F32, false},
+                        {IfsScheme::sierpinski(), 3, Precision::F64, false},
+                        {IfsScheme::four_thirds(true), 2, Precision::F32, true},
+                        {IfsScheme::four_thirds(true), 1, Precision::F64, true},
+                        {IfsScheme::bezier(3), 2, Precision::F32, false}};
+  for (const Case& c : cases)
+    for (const bool fuse : {false, true}) {
+      SCOPED_TRACE(c.scheme.name + ", dim " + std::to_string(c.dim) + (fuse ? ", fused" : ""));
+      PieceBatch input;
+      input.dim = c.dim;
+      input.tuple_size = c.scheme.tuple_size;
+      input.coords.assign(static_cast<std::size_t>(5 * c.scheme.tuple_size * c.dim), 0.0);
+      const std::optional<IfsScheme> two = fusable_two_levels(c.scheme);
+      const IfsPlan plan = plan_ifs(c.scheme, input, 5, c.precision, PlanLimits{}, c.indexed,
+                                    fuse && two ? &*two : nullptr);
+      ASSERT_GT(plan.group, 0);
+      const std::uint64_t line = 64 / plan.scalar_bytes;
+      for (std::size_t l = 0; l < plan.levels.size(); ++l) {
+        const IfsLevelPlan& lp = plan.levels[l];
+        const bool last = l + 1 == plan.levels.size();
+        EXPECT_GE(lp.group_stride, lp.group_scalars) << "level " << l;
+        EXPECT_EQ(lp.group_stride,
+                  last ? (lp.group_scalars + line - 1) / line * line : lp.group_scalars)
+            << "level " << l;
+        // What the level holds: whole groups, its pieces' points among them.
+        EXPECT_EQ(lp.device_scalars % lp.group_stride, 0u) << "level " << l;
+        EXPECT_GE(lp.device_scalars / lp.group_stride * lp.group_scalars,
+                  lp.pieces * static_cast<std::uint64_t>(lp.tuple * plan.dim))
+            << "level " << l;
+      }
+    }
+  // Sierpinski in 2-D, one level: 2 triangles a group, 3 children of 6 floats each, so 36
+  // floats (144 bytes), on whole lines 48; 3^5 = 243 pieces come from 41 groups of parents.
+  PieceBatch tri;
+  tri.coords = {0, 0, 1, 0, 0.5, 0.8};
+  const IfsPlan plan = plan_ifs(IfsScheme::sierpinski(), tri, 5, Precision::F32, PlanLimits{});
+  EXPECT_EQ(plan.levels[4].group_stride, 36u);
+  EXPECT_EQ(plan.levels[5].group_scalars, 36u);
+  EXPECT_EQ(plan.levels[5].group_stride, 48u);
+  EXPECT_EQ(plan.levels[5].device_scalars, 41u * 48u);
+}
+
 TEST(IfsPlan, GroupsAndChunks) {
   PieceBatch pieces;
   pieces.coords = std::vector<double>(7 * 3 * 2, 0.0);  // 7 triangles in 2-D
