@@ -70,6 +70,7 @@ BenchCase ifs_case(const std::string& name, const std::string& scheme, const std
 BenchCase as_f64(BenchCase c) {
   c.name += "-f64";
   c.precision = Precision::F64;
+  c.family.clear();
   c.description += ", float64";
   return c;
 }
@@ -101,6 +102,7 @@ std::vector<BenchCase> make_cases() {
   batch.quick_items = 6250;
   batch.quick_item_points = 16;
   batch.description = "100,000 open curves of 16 points, cubic (--quick: 6,250)";
+  batch.family = "batch-and-long-curve";
   cases.push_back(batch);
   BenchCase long_one = batch;
   long_one.name = "long-bspline3-d2-L5";
@@ -122,6 +124,8 @@ std::vector<BenchCase> make_cases() {
   cases.push_back(ifs_case("fourthirds-indexed-L11", "four_thirds", "indexed", -1, 11, 1, 1,
                            "the four maps with thirds, stacked, as an indexed mesh: the last "
                            "level's 9 distinct points per parent, the pieces by index"));
+  for (BenchCase& c : cases)
+    if (c.name.rfind("fourthirds-", 0) == 0) c.family = "fourthirds-L11";
   cases.push_back(ifs_case("bezier3-10k-L8", "bezier", "matrix", 3, 8, 10000, 625,
                            "cubic Bezier, 10,000 random pieces (--quick: 625)"));
 

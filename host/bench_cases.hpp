@@ -40,6 +40,10 @@ struct BenchCase {
   std::size_t items = 1, item_points = 0;
   std::size_t quick_items = 1, quick_item_points = 0;
   bool in_quick = false;  // part of the --quick default selection
+  // Cases a target compares (the batch and the long curve; the four maps' forms) share a
+  // family: when they run one after another, their timed runs take turns, so that a drift of
+  // the machine's speed affects them alike.
+  std::string family;
   std::string description;
 
   std::size_t items_for(bool quick) const { return quick ? quick_items : items; }

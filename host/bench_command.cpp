@@ -434,25 +434,36 @@ void fill_rates(CaseResult& r, const Ceilings& ceilings) {
     r.ratio_memcpy = *r.gbps / ceilings.host.memcpy_all_cores_gbps;
 }
 
-template <typename Job>
-void time_job(CaseResult& r, Job& job, int runs) {
-  job.run();  // warm-up
-  std::vector<double> wall, gpu;
-  for (int i = 0; i < runs; ++i) {
-    const RunTiming t = job.run();
-    wall.push_back(t.wall_ms);
-    gpu.push_back(t.gpu_ms);
+// A verified job waiting to be timed, with the result its timings go to.
+struct TimedJob {
+  CaseResult* result;
+  PreparedJob job;
+};
+
+// Times the jobs together: a warm-up run of each, then `runs` rounds of one run of each, so
+// that a drift of the machine's speed during the rounds affects every job alike.
+void time_jobs(std::vector<TimedJob>& jobs, int runs) {
+  for (TimedJob& t : jobs) t.job.run();  // warm-up
+  std::vector<std::vector<double>> wall(jobs.size()), gpu(jobs.size());
+  for (int i = 0; i < runs; ++i)
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const RunTiming t = jobs[k].job.run();
+      wall[k].push_back(t.wall_ms);
+      gpu[k].push_back(t.gpu_ms);
+    }
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    CaseResult& r = *jobs[k].result;
+    r.runs = runs;
+    r.wall = spread_of(wall[k]);
+    r.gpu_ms = spread_of(gpu[k]).median;
   }
-  r.runs = runs;
-  r.wall = spread_of(wall);
-  r.gpu_ms = spread_of(gpu).median;
 }
 
-// Prepares the case's job (last level only), runs it once, checks the result with `verify`
-// (a wrong result is never timed), then times it.
+// Prepares the case's job (last level only), runs it once and checks the result with `verify`;
+// the job, to be timed, only if it is right (a wrong result is never timed).
 template <typename Scheme, typename Batch, typename Verify>
-void verify_then_time(Refiner& refiner, const BenchCase& c, const Scheme& scheme,
-                      const Batch& input, int runs, CaseResult& r, Verify verify) {
+std::optional<PreparedJob> verified_job(Refiner& refiner, const BenchCase& c, const Scheme& scheme,
+                                        const Batch& input, CaseResult& r, Verify verify) {
   RefineOptions options;
   options.levels = c.levels;
   options.precision = c.precision;
@@ -466,20 +477,20 @@ void verify_then_time(Refiner& refiner, const BenchCase& c, const Scheme& scheme
   if (!r.verification.ok) {
     r.status = "failed";
     r.reason = r.verification.failure;
-    return;
+    return std::nullopt;
   }
-  time_job(r, job, runs);
+  return job;
 }
 
-void run_mask_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, VerifyMode mode,
-                   CaseResult& r) {
+std::optional<PreparedJob> run_mask_case(Refiner& refiner, const BenchCase& c, bool quick,
+                                         VerifyMode mode, CaseResult& r) {
   const MaskScheme scheme = mask_of(c);
   const CurveBatch input = curves_of(c, quick);
   const std::size_t scalar = c.precision == Precision::F64 ? 8 : 4;
   r.items = input.curve_count();
   r.points = mask_points(input, scheme.support(), c.levels);
   r.bytes_moved = mask_bytes(input, scheme.support(), c.levels, scalar);
-  verify_then_time(refiner, c, scheme, input, runs, r, [&](const PreparedJob& job) {
+  return verified_job(refiner, c, scheme, input, r, [&](const PreparedJob& job) {
     return verify_curves(scheme, input, job.curves().last(), c.levels, c.precision, mode);
   });
 }
@@ -499,8 +510,8 @@ PieceBatch pieces_of(const IndexedPieces& mesh) {
   return batch;
 }
 
-void run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, VerifyMode mode,
-                  CaseResult& r) {
+std::optional<PreparedJob> run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick,
+                                        VerifyMode mode, CaseResult& r) {
   const IfsScheme scheme = ifs_of(c);
   const PieceBatch input = pieces_of(c, quick);
   const std::size_t scalar = c.precision == Precision::F64 ? 8 : 4;
@@ -520,7 +531,7 @@ void run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick, int runs, Ve
   }
   r.pieces = pieces;
   r.points = pieces * static_cast<std::uint64_t>(scheme.tuple_size);
-  verify_then_time(refiner, c, scheme, input, runs, r, [&](const PreparedJob& job) {
+  return verified_job(refiner, c, scheme, input, r, [&](const PreparedJob& job) {
     // The mesh, its pieces spelt out through its indices, against the reference's pieces.
     return verify_pieces(scheme, input, indexed ? pieces_of(job.indexed()) : job.pieces().last(),
                          c.levels, c.precision, mode);
@@ -680,22 +691,44 @@ void run_cli_case(const BenchCase& c, const std::string& device, CaseResult& r) 
   r.verification.cpu_ms = spread_of(cpu).median;
 }
 
-CaseResult run_case(Refiner& refiner, const BenchCase& c, const BenchCommand& command,
-                    const Ceilings& ceilings, VerifyMode mode) {
-  CaseResult r;
-  r.c = &c;
+// The failure a case ran into, as its result says it: skipped when the machine cannot hold or
+// do it, an error when the device fails.
+template <typename Body>
+void guarded(CaseResult& r, Body body) {
   try {
-    if (c.precision == Precision::F64 && !refiner.device()->float64) {
-      r.status = "skipped";
-      r.reason = "the device has no shaderFloat64";
-      return r;
-    }
+    body();
+  } catch (const CapacityError& e) {
+    r.status = "skipped";
+    r.reason = one_line(e.what());
+    if (e.needed_bytes() > 0)
+      r.reason += " (needs " + std::to_string(e.needed_bytes() / kMiB) + " MiB)";
+  } catch (const std::bad_alloc&) {
+    r.status = "skipped";
+    r.reason = "out of host memory";
+  } catch (const DeviceError& e) {
+    r.status = "error";
+    r.reason = one_line(e.what());
+  }
+}
+
+// Runs the case up to its timing: a mask or IFS case's verified job joins `jobs`, to be timed
+// with the rest of its family; the latency and CLI cases time themselves.
+void start_case(Refiner& refiner, const BenchCase& c, const BenchCommand& command, VerifyMode mode,
+                CaseResult& r, std::vector<TimedJob>& jobs) {
+  r.c = &c;
+  if (c.precision == Precision::F64 && !refiner.device()->float64) {
+    r.status = "skipped";
+    r.reason = "the device has no shaderFloat64";
+    return;
+  }
+  guarded(r, [&] {
+    std::optional<PreparedJob> job;
     switch (c.kind) {
       case CaseKind::Mask:
-        run_mask_case(refiner, c, command.quick, command.runs, mode, r);
+        job = run_mask_case(refiner, c, command.quick, mode, r);
         break;
       case CaseKind::Ifs:
-        run_ifs_case(refiner, c, command.quick, command.runs, mode, r);
+        job = run_ifs_case(refiner, c, command.quick, mode, r);
         break;
       case CaseKind::Latency:
         run_latency_case(refiner, c, r);
@@ -704,31 +737,41 @@ CaseResult run_case(Refiner& refiner, const BenchCase& c, const BenchCommand& co
         run_cli_case(c, command.device, r);
         break;
     }
-  } catch (const CapacityError& e) {
-    r.status = "skipped";
-    r.reason = one_line(e.what());
-    if (e.needed_bytes() > 0)
-      r.reason += " (needs " + std::to_string(e.needed_bytes() / kMiB) + " MiB)";
-    return r;
-  } catch (const std::bad_alloc&) {
-    r.status = "skipped";
-    r.reason = "out of host memory";
-    return r;
-  } catch (const DeviceError& e) {
-    r.status = "error";
-    r.reason = one_line(e.what());
-    return r;
-  }
-  if (!r.timed()) return r;
-  if (c.kind != CaseKind::CliRefine) {
+    if (job) jobs.push_back({&r, std::move(*job)});
+  });
+}
+
+// The rates and ratios of a timed case.
+void finish_case(CaseResult& r, const Ceilings& ceilings) {
+  if (!r.timed()) return;
+  if (r.c->kind != CaseKind::CliRefine) {
     fill_rates(r, ceilings);
   } else {
     r.mpts = static_cast<double>(r.points) / (r.wall.median * 1e3);
   }
-  if (c.kind == CaseKind::Latency) r.ratio_copy = r.ratio_vec4 = r.ratio_memcpy = std::nullopt;
+  if (r.c->kind == CaseKind::Latency) r.ratio_copy = r.ratio_vec4 = r.ratio_memcpy = std::nullopt;
   if (r.verification.cpu_ms > 0 && r.wall.median > 0)
     r.speedup = r.verification.cpu_ms / r.wall.median;
-  return r;
+}
+
+// Runs cases[first, last), one family or a single case: each prepared and verified, then the
+// verified jobs timed together (time_jobs), then each finished.
+void run_cases(Refiner& refiner, const std::vector<const BenchCase*>& cases, std::size_t first,
+               std::size_t last, const BenchCommand& command, const Ceilings& ceilings,
+               VerifyMode mode, std::vector<CaseResult>& results) {
+  const std::size_t base = results.size();
+  results.resize(base + (last - first));  // no reallocation below: `jobs` points into it
+  std::vector<TimedJob> jobs;
+  for (std::size_t k = first; k < last; ++k)
+    start_case(refiner, *cases[k], command, mode, results[base + k - first], jobs);
+  CaseResult timing;  // where a failure of the shared timing goes, for every job
+  guarded(timing, [&] { time_jobs(jobs, command.runs); });
+  for (TimedJob& t : jobs)
+    if (!timing.timed()) {
+      t.result->status = timing.status;
+      t.result->reason = timing.reason;
+    }
+  for (std::size_t k = base; k < results.size(); ++k) finish_case(results[k], ceilings);
 }
 
 // ---- ceilings -----------------------------------------------------------------------------
@@ -877,6 +920,8 @@ json case_json(const CaseResult& r) {
   j["bytes_moved"] = r.bytes_moved;
   j["device_bytes"] = r.device_bytes;
   j["kernel"] = r.kernel.empty() ? json(nullptr) : json(r.kernel);
+  // Cases timed together, their runs taking turns (BenchCase::family).
+  j["family"] = r.c->family.empty() ? json(nullptr) : json(r.c->family);
   j["ratio_to_copy_shader"] = timed ? optional_number(r.ratio_copy) : json(nullptr);
   j["ratio_to_vec4_copy_shader"] = timed ? optional_number(r.ratio_vec4) : json(nullptr);
   j["ratio_to_memcpy"] = timed ? optional_number(r.ratio_memcpy) : json(nullptr);
@@ -1000,16 +1045,25 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
   print_row(out, cols, titles);
 
   std::vector<CaseResult> results;
-  for (const BenchCase* c : cases) {
-    results.push_back(run_case(refiner, *c, command, ceilings, mode));
-    print_row(out, cols, row_cells(results.back()));
+  for (std::size_t first = 0; first < cases.size();) {
+    // The case and the ones right after it of its family, timed together.
+    std::size_t last = first + 1;
+    while (last < cases.size() && !cases[first]->family.empty() &&
+           cases[last]->family == cases[first]->family)
+      ++last;
+    run_cases(refiner, cases, first, last, command, ceilings, mode, results);
+    for (std::size_t k = results.size() - (last - first); k < results.size(); ++k)
+      print_row(out, cols, row_cells(results[k]));
+    first = last;
   }
   const double total_s = ms_since(start) / 1000;
 
   std::fprintf(
       out,
       "\nwall: submit to fence (latency: the Refiner::refine call; cli: process start to "
-      "exit), median of %d runs after a warm-up; Mpts/s and GB/s from the median GPU "
+      "exit), median of %d runs after a warm-up (cases a target compares, the four maps' "
+      "forms and the batch with its long curve, take turns run by run); Mpts/s and GB/s from "
+      "the median GPU "
       "time where there are timestamps, else wall; GB/s counts the logical bytes every "
       "level reads and writes; xcopy: to the best copy shader (%s time), of any access "
       "width; xvec4: to the best that moves vec4s as four floats; xmemcpy: to "

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "bench_cases.hpp"
 #include "host_ceilings.hpp"
 #include "test_support.hpp"
 
@@ -86,6 +87,7 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_EQ(c["verification"], "full");
   EXPECT_EQ(c["kernel"], "mask_level_f32w");  // lavapipe: float32 moved in 64-bit words
   EXPECT_EQ(c["runs"], 2);
+  EXPECT_TRUE(c["family"].is_null());  // timed alone
   // A closed curve doubles every level: 65536 control points give 2^20 points at L = 4.
   EXPECT_EQ(c["points"], 1u << 20);
   for (const char* key :
@@ -96,6 +98,32 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_LE(c["wall_ms_min"].get<double>(), c["wall_ms"].get<double>());
   EXPECT_LE(c["wall_ms"].get<double>(), c["wall_ms_max"].get<double>());
   EXPECT_LE(c["max_error"].get<double>(), c["tolerance"].get<double>());
+}
+
+// The cases a target compares share a family and run one after another, so that their timed
+// runs take turns; the float64 copies of cases are timed alone.
+TEST(BenchCases, ComparedCasesShareAFamilyAndRunTogether) {
+  using subdiv::host::BenchCase;
+  const std::vector<BenchCase>& cases = subdiv::host::bench_cases();
+  auto at = [&](const std::string& name) {
+    for (std::size_t i = 0; i < cases.size(); ++i)
+      if (cases[i].name == name) return i;
+    ADD_FAILURE() << "no case " << name;
+    return std::size_t{0};
+  };
+  const std::size_t batch = at("batch100k-bspline3-d2-L5"), matrix = at("fourthirds-matrix-L11");
+  EXPECT_EQ(at("long-bspline3-d2-L5"), batch + 1);
+  EXPECT_EQ(at("fourthirds-stacked-L11"), matrix + 1);
+  EXPECT_EQ(at("fourthirds-indexed-L11"), matrix + 2);
+  EXPECT_EQ(cases[batch].family, "batch-and-long-curve");
+  EXPECT_EQ(cases[batch + 1].family, cases[batch].family);
+  for (std::size_t i : {matrix, matrix + 1, matrix + 2})
+    EXPECT_EQ(cases[i].family, "fourthirds-L11");
+  std::size_t in_families = 0;
+  for (const BenchCase& c : cases) in_families += !c.family.empty();
+  EXPECT_EQ(in_families, 5u);
+  EXPECT_EQ(cases[at("batch100k-bspline3-d2-L5-f64")].family, "");
+  EXPECT_EQ(cases[at("fourthirds-stacked-L11-f64")].family, "");
 }
 
 TEST(CliBench, ListPrintsTheCaseNames) {
