@@ -152,6 +152,10 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
           // move by B outputs and B/A inputs, multiples of the alignment).
           EXPECT_EQ((in.starts[c] + base / step.arity - step.pre) % a, 0) << "curve " << c;
           EXPECT_EQ((lp.starts[c] - shift + base) % a, 0) << "curve " << c;
+          // ... and on a 64-byte line, as do all later blocks (B points are whole lines).
+          const auto point_bytes = static_cast<std::int64_t>(dim) * 4;
+          EXPECT_EQ((lp.starts[c] - shift + base) * point_bytes % 64, 0) << "curve " << c;
+          EXPECT_EQ(step.block * point_bytes % 64, 0);
           if (batch.closed[c]) {
             EXPECT_EQ(base, -plan.window.ghost_before);
             EXPECT_GE(plan.window.ghost_before, 2 * step.pre);

@@ -318,6 +318,11 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   }
   const MaskWindow& w = plan.window;
   const auto align = static_cast<std::uint64_t>(w.alignment);
+  // Every curve's first block starts on a 64-byte line, and so does every block after it (a
+  // block of 16 or 32 points is whole lines): lanes that began their stores mid-line made the
+  // fused steps 1.2x slower on llvmpipe (BENCHMARKS.md, entry 31). `line` points are whole
+  // vec4s too, so windows stay aligned.
+  const std::uint64_t line = std::lcm(align, 64 / std::gcd(point_bytes, std::uint64_t{64}));
   const MaskStep& one = plan.steps[0];
   for (int level = 0; level <= levels; ++level) {
     MaskLevelPlan lp;
@@ -340,12 +345,13 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     lp.points = total;
     if (lp.stored) {
       const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+      std::int64_t early = 0;  // how far before its output 0 an open curve's first block starts
       if (level > 0) {
         // An open curve's first block starts at the largest m0 <= shrink (its output 0) whose
         // window is aligned (m0/A = -open_offset of the input, mod alignment); its outputs are
         // then aligned if the data lies (shrink - m0) mod alignment past an aligned position.
         const std::int64_t phase = step.shrink() + step.arity * plan.levels[lp.from].open_offset;
-        const std::int64_t early = modulo(phase, step.arity * w.alignment);
+        early = modulo(phase, step.arity * w.alignment);
         lp.open_offset = static_cast<int>(modulo(early, w.alignment));
         lp.block_base.resize(curves);
         for (std::size_t c = 0; c < curves; ++c)
@@ -360,8 +366,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
         const bool closed = batch.closed[c] != 0;
         const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : w.open_before);
         const auto after = static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + w.block);
-        const std::uint64_t data = round_up(device + before, align) +
-                                   (closed ? 0 : static_cast<std::uint64_t>(lp.open_offset));
+        // The curve's first block (`lead` points before its data) starts on a line.
+        const auto lead = static_cast<std::uint64_t>(closed ? w.ghost_before : early);
+        const std::uint64_t data = round_up(device + before - lead, line) + lead;
         lp.starts[c] = static_cast<std::uint32_t>(data);
         device = data + n + after;
         if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
