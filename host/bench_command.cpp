@@ -495,21 +495,6 @@ std::optional<PreparedJob> run_mask_case(Refiner& refiner, const BenchCase& c, b
   });
 }
 
-// An indexed mesh's pieces, each vertex looked up by its index.
-PieceBatch pieces_of(const IndexedPieces& mesh) {
-  PieceBatch batch;
-  batch.dim = mesh.dim;
-  batch.tuple_size = mesh.tuple_size;
-  const auto d = static_cast<std::size_t>(mesh.dim);
-  batch.coords.reserve(mesh.piece_count() * static_cast<std::size_t>(mesh.tuple_size) * d);
-  for (std::size_t t = 0; t < mesh.piece_count(); ++t)
-    for (int v = 0; v < mesh.tuple_size; ++v) {
-      const double* point = mesh.coords.data() + mesh.vertex(t, v) * d;
-      batch.coords.insert(batch.coords.end(), point, point + d);
-    }
-  return batch;
-}
-
 std::optional<PreparedJob> run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick,
                                         VerifyMode mode, CaseResult& r) {
   const IfsScheme scheme = ifs_of(c);
@@ -533,7 +518,7 @@ std::optional<PreparedJob> run_ifs_case(Refiner& refiner, const BenchCase& c, bo
   r.points = pieces * static_cast<std::uint64_t>(scheme.tuple_size);
   return verified_job(refiner, c, scheme, input, r, [&](const PreparedJob& job) {
     // The mesh, its pieces spelt out through its indices, against the reference's pieces.
-    return verify_pieces(scheme, input, indexed ? pieces_of(job.indexed()) : job.pieces().last(),
+    return verify_pieces(scheme, input, indexed ? job.indexed().pieces() : job.pieces().last(),
                          c.levels, c.precision, mode);
   });
 }

@@ -153,6 +153,7 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
             differing += pieces.coords[(t * r + static_cast<std::size_t>(v)) * d + c] !=
                          mesh.coords[mesh.vertex(t, v) * d + c];
       EXPECT_EQ(differing, 0u);
+      EXPECT_EQ(mesh.pieces().coords, pieces.coords);  // the same look-up, spelt out
       const IndexedPieces reference = reference::refine_indexed(scheme, input, options.levels);
       EXPECT_LE(max_abs_diff(mesh.coords, reference.coords),
                 tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));

@@ -118,16 +118,8 @@ Case& ifs_case(const std::string& name, const IfsScheme& scheme, int levels, int
   c.job = std::make_unique<PreparedJob>(registry().refiner.prepare(scheme, input, options));
   c.job->run();
   const std::vector<double> want = reference::refine_pieces(scheme, input, levels).back().coords;
-  std::vector<double> got;
-  if (indexed) {
-    const IndexedPieces mesh = c.job->indexed();
-    for (std::size_t piece = 0; piece < mesh.piece_count(); ++piece)
-      for (int v = 0; v < mesh.tuple_size; ++v)
-        for (int d = 0; d < mesh.dim; ++d)
-          got.push_back(mesh.coords[mesh.vertex(piece, v) * 2 + static_cast<std::size_t>(d)]);
-  } else {
-    got = c.job->pieces().last().coords;
-  }
+  const std::vector<double> got =
+      indexed ? c.job->indexed().pieces().coords : c.job->pieces().last().coords;
   c.error = compare(got, want, levels, scheme.growth(), input.coords);
   const double per_piece = static_cast<double>(scheme.tuple_size) * 2 * 4;
   double pieces = roots;

@@ -29,4 +29,18 @@ std::span<const double> PieceBatch::piece(std::size_t t) const {
   return std::span<const double>(coords).subspan(t * size, size);
 }
 
+PieceBatch IndexedPieces::pieces() const {
+  PieceBatch batch;
+  batch.dim = dim;
+  batch.tuple_size = tuple_size;
+  const auto d = static_cast<std::size_t>(dim);
+  batch.coords.reserve(piece_count() * static_cast<std::size_t>(tuple_size) * d);
+  for (std::size_t t = 0; t < piece_count(); ++t)
+    for (int v = 0; v < tuple_size; ++v) {
+      const double* point = coords.data() + vertex(t, v) * d;
+      batch.coords.insert(batch.coords.end(), point, point + d);
+    }
+  return batch;
+}
+
 }  // namespace subdiv

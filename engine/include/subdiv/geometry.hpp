@@ -62,6 +62,8 @@ struct IndexedPieces {
     return piece / m * static_cast<std::size_t>(rows) +
            static_cast<std::size_t>(maps[piece % m][static_cast<std::size_t>(v)]);
   }
+  // The level's pieces spelt out, each vertex looked up by its index (what refine() returns).
+  PieceBatch pieces() const;
 };
 
 }  // namespace subdiv
