@@ -482,8 +482,9 @@ std::optional<PreparedJob> verified_job(Refiner& refiner, const BenchCase& c, co
   return job;
 }
 
-std::optional<PreparedJob> run_mask_case(Refiner& refiner, const BenchCase& c, bool quick,
-                                         VerifyMode mode, CaseResult& r) {
+// A mask or IFS case's sizes into `r`, and its job, verified, to be timed (none if it is wrong).
+std::optional<PreparedJob> prepare_mask_case(Refiner& refiner, const BenchCase& c, bool quick,
+                                             VerifyMode mode, CaseResult& r) {
   const MaskScheme scheme = mask_of(c);
   const CurveBatch input = curves_of(c, quick);
   const std::size_t scalar = c.precision == Precision::F64 ? 8 : 4;
@@ -495,8 +496,8 @@ std::optional<PreparedJob> run_mask_case(Refiner& refiner, const BenchCase& c, b
   });
 }
 
-std::optional<PreparedJob> run_ifs_case(Refiner& refiner, const BenchCase& c, bool quick,
-                                        VerifyMode mode, CaseResult& r) {
+std::optional<PreparedJob> prepare_ifs_case(Refiner& refiner, const BenchCase& c, bool quick,
+                                            VerifyMode mode, CaseResult& r) {
   const IfsScheme scheme = ifs_of(c);
   const PieceBatch input = pieces_of(c, quick);
   const std::size_t scalar = c.precision == Precision::F64 ? 8 : 4;
@@ -710,10 +711,10 @@ void start_case(Refiner& refiner, const BenchCase& c, const BenchCommand& comman
     std::optional<PreparedJob> job;
     switch (c.kind) {
       case CaseKind::Mask:
-        job = run_mask_case(refiner, c, command.quick, mode, r);
+        job = prepare_mask_case(refiner, c, command.quick, mode, r);
         break;
       case CaseKind::Ifs:
-        job = run_ifs_case(refiner, c, command.quick, mode, r);
+        job = prepare_ifs_case(refiner, c, command.quick, mode, r);
         break;
       case CaseKind::Latency:
         run_latency_case(refiner, c, r);
@@ -751,8 +752,8 @@ void run_cases(Refiner& refiner, const std::vector<const BenchCase*>& cases, std
     start_case(refiner, *cases[k], command, mode, results[base + k - first], jobs);
   CaseResult timing;  // where a failure of the shared timing goes, for every job
   guarded(timing, [&] { time_jobs(jobs, command.runs); });
-  for (TimedJob& t : jobs)
-    if (!timing.timed()) {
+  if (!timing.timed())
+    for (TimedJob& t : jobs) {
       t.result->status = timing.status;
       t.result->reason = timing.reason;
     }
@@ -1048,8 +1049,8 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
       "\nwall: submit to fence (latency: the Refiner::refine call; cli: process start to "
       "exit), median of %d runs after a warm-up (cases a target compares, the four maps' "
       "forms and the batch with its long curve, take turns run by run); Mpts/s and GB/s from "
-      "the median GPU "
-      "time where there are timestamps, else wall; GB/s counts the logical bytes every "
+      "the median GPU time where there are timestamps, else wall; GB/s counts the logical "
+      "bytes every "
       "level reads and writes; xcopy: to the best copy shader (%s time), of any access "
       "width; xvec4: to the best that moves vec4s as four floats; xmemcpy: to "
       "memcpy on %u threads; cpu ms: the double-precision CPU reference, one run of the "
