@@ -1,11 +1,13 @@
-# subdiv_embed_shaders(TARGET NAME SOURCES a.comp ... [WORDS64 a.comp ...] INCLUDES ...)
-# Compiles every compute shader once per precision variant (f32, and f64 with SUBDIV_F64) and
-# the WORDS64 ones once more as f32w (float32 moved in 64-bit words, SUBDIV_WORDS64; see
-# shaders/words.glsl) with glslangValidator into a C array header in the build tree, and
+# subdiv_embed_shaders(TARGET NAME SOURCES a.comp ... [WORDS64 a.comp ...] [TEXEL a.comp ...]
+#                      INCLUDES ...)
+# Compiles every compute shader once per precision variant (f32, and f64 with SUBDIV_F64), the
+# WORDS64 ones once more as f32w (float32 moved in 64-bit words, SUBDIV_WORDS64; see
+# shaders/words.glsl) and the TEXEL ones as f32t (f32w reading binding 0 as texels,
+# SUBDIV_TEXEL_IN) with glslangValidator into a C array header in the build tree, and
 # generates embedded_shaders.cpp, a table the engine looks kernels up in by name
 # (mask_level_f32w). Nothing is read from disk at run time and no SPIR-V is committed.
 function(subdiv_embed_shaders)
-  cmake_parse_arguments(ARG "" "TARGET" "SOURCES;WORDS64;INCLUDES" ${ARGN})
+  cmake_parse_arguments(ARG "" "TARGET" "SOURCES;WORDS64;TEXEL;INCLUDES" ${ARGN})
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)
   file(MAKE_DIRECTORY ${out_dir})
   set(headers)
@@ -17,11 +19,16 @@ function(subdiv_embed_shaders)
     if(src IN_LIST ARG_WORDS64)
       list(APPEND variants f32w)
     endif()
+    if(src IN_LIST ARG_TEXEL)
+      list(APPEND variants f32t)
+    endif()
     foreach(variant IN LISTS variants)
       if(variant STREQUAL "f64")
         set(defines -DSUBDIV_F64=1)
       elseif(variant STREQUAL "f32w")
         set(defines -DSUBDIV_WORDS64=1)
+      elseif(variant STREQUAL "f32t")
+        set(defines -DSUBDIV_WORDS64=1 -DSUBDIV_TEXEL_IN=1)
       else()
         set(defines)
       endif()

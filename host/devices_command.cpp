@@ -34,6 +34,11 @@ int run_devices(std::FILE* out) {
     std::fprintf(out, "  subgroup size:            %u\n", d.subgroup_size);
     std::fprintf(out, "  max storage buffer range: %s\n",
                  bytes_text(d.max_storage_buffer_range).c_str());
+    std::fprintf(
+        out, "  texel input:              %s\n",
+        d.texel_input
+            ? ("yes, up to " + bytes_text(d.max_texel_buffer_elements * 16) + " a binding").c_str()
+            : "no");
     std::fprintf(out, "  max workgroup count x:    %u\n", d.max_workgroup_count_x);
     std::fprintf(out, "  max workgroup size x:     %u\n", d.max_workgroup_size_x);
     std::fprintf(out, "  max allocation:           %s\n",

@@ -141,8 +141,7 @@ uvec2 block_start(uint i) { return unpackUint2x32(block_starts[i]); }
 layout(std430, set = 0, binding = 3) readonly buffer BlockStarts { uvec2 block_starts[]; };
 uvec2 block_start(uint i) { return block_starts[i]; }
 #endif
-// The same bindings seen as scalars, for masks too long to unroll.
-layout(std430, set = 0, binding = 0) readonly buffer InScalars { SCALAR in_s[]; };
+// The output seen as scalars, for masks too long to unroll (the input: load_scalar).
 layout(std430, set = 0, binding = 1) writeonly buffer OutScalars { SCALAR out_s[]; };
 
 // The unrolled body's coefficient: e is a compile-time constant there.
@@ -216,7 +215,7 @@ void generic_block(uint window, uint target) {
     for (int j = max(0, (ARITY * PRE + k - K + ARITY) / ARITY); j <= (ARITY * PRE + k) / ARITY;
          ++j) {
       const SCALAR c = coefficient(ARITY * PRE + k - ARITY * j);
-      for (int d = 0; d < DIM; ++d) acc[d] += c * in_s[(window + uint(j)) * uint(DIM) + uint(d) - p.in_base];
+      for (int d = 0; d < DIM; ++d) acc[d] += c * load_scalar((window + uint(j)) * uint(DIM) + uint(d) - p.in_base);
     }
     for (int d = 0; d < DIM; ++d) out_s[(target + uint(k)) * uint(DIM) + uint(d) - p.out_base] = acc[d];
   }

@@ -85,7 +85,7 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_EQ(c["precision"], "f32");
   EXPECT_EQ(c["verified"], true);
   EXPECT_EQ(c["verification"], "full");
-  EXPECT_EQ(c["kernel"], "mask_level_f32w");  // lavapipe: float32 moved in 64-bit words
+  EXPECT_EQ(c["kernel"], "mask_level_f32t");  // lavapipe: float32 read as texels
   EXPECT_EQ(c["runs"], 2);
   EXPECT_TRUE(c["family"].is_null());  // timed alone
   // A closed curve doubles every level: 65536 control points give 2^20 points at L = 4.

@@ -16,6 +16,7 @@ TEST_F(GpuTest, CeilingsAreMeasuredWithinTheDeviceLimits) {
   // shader; then vkCmdCopyBuffer.
   std::vector<std::string> accesses = {"vec4"};
   if (gpu().device()->int64) accesses.push_back("u64x2");
+  if (gpu().device()->int64 && gpu().device()->texel_input) accesses.push_back("texel");
   if (gpu().device()->float64) accesses.push_back("dvec4");
   ASSERT_EQ(ceilings.size(), 7 * accesses.size() + 1);
   for (std::size_t a = 0; a < accesses.size(); ++a) {

@@ -1,7 +1,9 @@
-// Float32 kernels that move each vec4 as two 64-bit words (the f32w variants, used on CPU
-// devices) compute exactly what the vec4 ones do: the same bits, the same addresses, only a
-// wider access. Each job runs on two devices' worth of Refiners, SUBDIV_WORDS64=1 and =0, and
-// the results must agree bit for bit (and be what the reference says, within tolerance).
+// Float32 kernels that move each vec4 as two 64-bit words (the f32w variants) or read it as a
+// texel and write it as two words (f32t, used on CPU devices) compute exactly what the vec4
+// ones do: the same bits, the same addresses, only another access. Each job runs on three
+// devices' worth of Refiners (SUBDIV_WORDS64=1 with and without SUBDIV_TEXEL_INPUT=0, and
+// SUBDIV_WORDS64=0), and the results must agree bit for bit (and be what the reference says,
+// within tolerance).
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -15,9 +17,10 @@
 namespace subdiv::test {
 namespace {
 
-// A validated Refiner made while SUBDIV_WORDS64 has the given value.
-std::unique_ptr<Refiner> refiner_with_words64(const char* value) {
-  ScopedEnv words("SUBDIV_WORDS64", value);
+// A validated Refiner made while SUBDIV_WORDS64 and SUBDIV_TEXEL_INPUT have the given values.
+std::unique_ptr<Refiner> refiner_with(const char* words64, const char* texel_input) {
+  ScopedEnv words("SUBDIV_WORDS64", words64);
+  ScopedEnv texels("SUBDIV_TEXEL_INPUT", texel_input);
   RefinerOptions options;
   options.validation = true;
   options.pipeline_cache_dir = "-";
@@ -27,27 +30,35 @@ std::unique_ptr<Refiner> refiner_with_words64(const char* value) {
 class Words64 : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    wide_ = refiner_with_words64("1").release();
-    narrow_ = refiner_with_words64("0").release();
+    wide_ = refiner_with("1", "1").release();
+    words_ = refiner_with("1", "0").release();
+    narrow_ = refiner_with("0", "1").release();
   }
   static void TearDownTestSuite() {
     delete wide_;
+    delete words_;
     delete narrow_;
   }
   void TearDown() override {
-    for (Refiner* r : {wide_, narrow_}) {
+    for (Refiner* r : {wide_, words_, narrow_}) {
       const ValidationReport report = r->validation_report();
       EXPECT_EQ(report.errors + report.warnings, 0)
           << (report.messages.empty() ? "" : report.messages[0]);
     }
   }
-  // The float32 kernel's suffix the device gets when asked for 64-bit words.
-  static std::string wide_suffix() { return wide_->device()->int64 ? "_f32w" : "_f32"; }
+  // The float32 kernel's suffix the device gets when asked for 64-bit words, with texel input
+  // unless `texels` is false.
+  static std::string wide_suffix(bool texels = true) {
+    if (!wide_->device()->int64) return "_f32";
+    return texels && wide_->device()->texel_input ? "_f32t" : "_f32w";
+  }
 
-  static Refiner* wide_;
-  static Refiner* narrow_;
+  static Refiner* wide_;    // texels in, 64-bit words out, where the device can
+  static Refiner* words_;   // 64-bit words both ways
+  static Refiner* narrow_;  // vec4s of four floats
 };
 Refiner* Words64::wide_ = nullptr;
+Refiner* Words64::words_ = nullptr;
 Refiner* Words64::narrow_ = nullptr;
 
 TEST_F(Words64, TheVariableChoosesTheKernel) {
@@ -57,11 +68,15 @@ TEST_F(Words64, TheVariableChoosesTheKernel) {
   options.levels = 3;
   EXPECT_EQ(wide_->summarize(MaskScheme::bspline(3), curve, options).kernel,
             "mask_level" + wide_suffix());
+  EXPECT_EQ(words_->summarize(MaskScheme::bspline(3), curve, options).kernel,
+            "mask_level" + wide_suffix(false));
   EXPECT_EQ(narrow_->summarize(MaskScheme::bspline(3), curve, options).kernel, "mask_level_f32");
   std::mt19937_64 rng(1);
   const PieceBatch triangle = random_pieces(rng, 2, 3, 1);
   EXPECT_EQ(wide_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
             "ifs_unrolled" + wide_suffix());
+  EXPECT_EQ(words_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
+            "ifs_unrolled" + wide_suffix(false));
   EXPECT_EQ(narrow_->summarize(IfsScheme::sierpinski(), triangle, options).kernel,
             "ifs_unrolled_f32");
   options.indexed = true;  // an indexed mesh too
@@ -96,9 +111,11 @@ TEST_F(Words64, MaskKernelsAgreeBitForBit) {
         RefineOptions options;
         options.levels = 1 + static_cast<int>(rng() % 5);
         const CurveBatch wide = wide_->refine(scheme, input, options).last();
+        const CurveBatch words = words_->refine(scheme, input, options).last();
         const CurveBatch narrow = narrow_->refine(scheme, input, options).last();
         ASSERT_EQ(wide.offsets, narrow.offsets);
         EXPECT_EQ(wide.coords, narrow.coords);  // exactly: doubles from identical floats
+        EXPECT_EQ(words.coords, narrow.coords);
         const auto cpu = reference::refine_curves(scheme, input, options.levels, false);
         EXPECT_LE(
             max_abs_diff(wide.coords, cpu.back().coords),
@@ -125,8 +142,10 @@ TEST_F(Words64, IfsKernelsAgreeBitForBit) {
         RefineOptions options;
         options.levels = 1 + static_cast<int>(rng() % 5);
         const PieceBatch wide = wide_->refine(scheme, input, options).last();
+        const PieceBatch words = words_->refine(scheme, input, options).last();
         const PieceBatch narrow = narrow_->refine(scheme, input, options).last();
         EXPECT_EQ(wide.coords, narrow.coords);
+        EXPECT_EQ(words.coords, narrow.coords);
         // The indexed mesh: in words its rows are stored as computed (DIRECT), in vec4s from
         // the row array; both with each group's rows on whole 64-byte lines. (Level by level
         // and in 2-D only: each of its kernels takes seconds to compile on lavapipe.)

@@ -65,6 +65,26 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   }
 }
 
+TEST(PlanLimits, TexelInputAddsTheTexelLimits) {
+  DeviceInfo device;
+  device.max_storage_buffer_range = 128u << 20;
+  device.max_workgroup_count_x = 65535;
+  device.max_workgroup_size_x = 1024;
+  device.min_storage_offset_alignment = 16;
+  device.max_texel_buffer_elements = 1u << 22;  // 64 MiB of 16-byte texels
+  device.min_texel_offset_alignment = 256;
+  device.max_allocation_size = std::uint64_t{2} << 30;
+  device.device_memory = std::uint64_t{4} << 30;
+  const PlanLimits storage = PlanLimits::from_device(device);
+  EXPECT_EQ(storage.max_binding_bytes, 128u << 20);
+  EXPECT_EQ(storage.binding_alignment, 32u);  // the kernels' own floor
+  const PlanLimits texels = PlanLimits::from_device(device, true);
+  EXPECT_EQ(texels.max_binding_bytes, 64u << 20);
+  EXPECT_EQ(texels.binding_alignment, 256u);
+  device.max_texel_buffer_elements = std::uint64_t{1} << 27;  // 2 GiB: the storage range limits
+  EXPECT_EQ(PlanLimits::from_device(device, true).max_binding_bytes, 128u << 20);
+}
+
 TEST(MaskPlan, SizesFollowTheConventions) {
   CurveBatch batch;
   batch.add_curve(std::vector<double>(2 * 5, 1.0), false);  // open, N = 5

@@ -182,12 +182,18 @@ std::uint64_t parse_size(const std::string& text, const std::string& what) {
   return static_cast<std::uint64_t>(value * scale);
 }
 
-PlanLimits PlanLimits::from_device(const DeviceInfo& device) {
+PlanLimits PlanLimits::from_device(const DeviceInfo& device, bool texel_input) {
   PlanLimits limits;
   limits.max_binding_bytes = device.max_storage_buffer_range;
   limits.max_groups = device.max_workgroup_count_x;
   // At least 32 bytes: the kernels index bindings as (d)vec4 arrays from their start.
   limits.binding_alignment = std::max<std::uint64_t>(device.min_storage_offset_alignment, 32);
+  if (texel_input) {  // 16-byte texels
+    limits.max_binding_bytes =
+        std::min(limits.max_binding_bytes, device.max_texel_buffer_elements * 16);
+    limits.binding_alignment =
+        std::max(limits.binding_alignment, device.min_texel_offset_alignment);
+  }
   limits.max_allocation =
       device.max_allocation_size ? device.max_allocation_size : limits.max_allocation;
   limits.memory = device.device_memory;

@@ -29,7 +29,8 @@ struct PlanLimits {
   std::uint64_t max_allocation = std::uint64_t{2} << 30;
   std::uint64_t memory = std::uint64_t{2} << 30;  // what the job may hold in all
 
-  static PlanLimits from_device(const DeviceInfo& device);
+  // `texel_input`: the level read is bound as a uniform texel buffer too, so its limits apply.
+  static PlanLimits from_device(const DeviceInfo& device, bool texel_input = false);
 };
 
 // Parses "512M", "4G", "1048576" (K, M, G are powers of 1024); throws InputError naming `what`.

@@ -25,6 +25,11 @@ struct DeviceInfo {
   std::uint64_t max_allocation_size = 0;
   std::uint64_t device_memory = 0;  // size of the largest DEVICE_LOCAL heap
   std::uint64_t min_storage_offset_alignment = 0;
+  // Uniform texel buffers of R32G32B32A32_UINT texels (16 bytes): how float32 kernels read their
+  // input on CPU devices, where a texel fetch costs less than a storage-buffer load.
+  bool texel_input = false;
+  std::uint64_t max_texel_buffer_elements = 0;
+  std::uint64_t min_texel_offset_alignment = 0;
   double timestamp_period_ns = 0;  // 0 when the compute queue has no timestamps
   bool compute = false;            // has a queue family with compute
 };

@@ -47,9 +47,12 @@ void store_u32(void* target, const std::vector<std::uint32_t>& values) {
 }
 
 // The embedded kernel for a precision; `words64`: the float32 one that moves 64-bit words,
-// where the kernel has one (see VulkanBackend::words64).
-std::string variant(const std::string& kernel, std::size_t scalar_bytes, bool words64 = false) {
+// `texels`: that one reading its input as texels, where the kernel has them (see
+// VulkanBackend::words64 and texel_input).
+std::string variant(const std::string& kernel, std::size_t scalar_bytes, bool words64 = false,
+                    bool texels = false) {
   if (scalar_bytes == 8) return kernel + "_f64";
+  if (words64 && texels) return kernel + kTexelInputVariant;
   return kernel + (words64 ? "_f32w" : "_f32");
 }
 
@@ -58,6 +61,14 @@ bool use_words64(const DeviceInfo& device) {
   if (!device.int64) return false;
   if (const char* env = std::getenv("SUBDIV_WORDS64"); env && *env) return std::string(env) != "0";
   return device.type == "cpu";
+}
+
+// Reading the input as texels pays where 64-bit words do (llvmpipe, words.glsl) and needs the
+// texel format; SUBDIV_TEXEL_INPUT=0 turns it off.
+bool use_texel_input(const DeviceInfo& device, bool words64) {
+  if (!words64 || !device.texel_input) return false;
+  const char* env = std::getenv("SUBDIV_TEXEL_INPUT");
+  return !(env && std::string(env) == "0");
 }
 
 }  // namespace
@@ -70,18 +81,21 @@ VulkanBackend::VulkanBackend(const RefinerOptions& options) : context_(options) 
     dir = options.pipeline_cache_dir;
   cache_ = std::make_unique<PipelineCacheFile>(context_.physical(), context_.device(), dir);
   words64_ = use_words64(context_.info());
+  texel_input_ = use_texel_input(context_.info(), words64_);
 }
 
 std::string VulkanBackend::kernel_name(const MaskPlan& plan) const {
-  return variant("mask_level", plan.scalar_bytes, words64_);
+  return variant("mask_level", plan.scalar_bytes, words64_, texel_input_);
 }
 
 std::string VulkanBackend::kernel_name(const IfsPlan& plan) const {
-  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_)
+  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_, texel_input_)
                         : variant("ifs_level", plan.scalar_bytes);
 }
 
-PlanLimits VulkanBackend::limits() const { return PlanLimits::from_device(context_.info()); }
+PlanLimits VulkanBackend::limits() const {
+  return PlanLimits::from_device(context_.info(), texel_input_);
+}
 
 const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindings,
                                     std::uint32_t push_bytes, const Specialization& constants) {

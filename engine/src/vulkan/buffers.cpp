@@ -44,7 +44,9 @@ BufferSet::~BufferSet() {
 
 std::size_t BufferSet::add(VkDeviceSize bytes, VkBufferUsageFlags usage, MemoryKind kind) {
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  info.size = std::max<VkDeviceSize>(bytes, 16);  // a zero-sized buffer is invalid
+  // Whole 16-byte units (never zero, which is invalid), so a texel view of a binding can
+  // always round its range up to whole texels.
+  info.size = std::max<VkDeviceSize>((bytes + 15) / 16 * 16, 16);
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   Entry entry;
@@ -149,9 +151,10 @@ StagedBuffers::StagedBuffers(const Context& context, VkDeviceSize max_allocation
       direct_(context.info().host_visible && !context.force_staging()) {}
 
 std::size_t StagedBuffers::add(VkDeviceSize bytes, bool upload, bool download) {
-  constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
-                                         VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                                         VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  // Any level may be read as texels by the next one (kernels of the texel-input variant).
+  constexpr VkBufferUsageFlags storage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+      VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   constexpr VkBufferUsageFlags staging =
       VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   const std::size_t device = set_.add(bytes, storage, MemoryKind::Device);

@@ -40,7 +40,9 @@ DeviceCeiling ceiling(const std::string& name, const std::string& access, std::u
 
 std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs) {
   const Context& context = backend.context();
-  const PlanLimits limits = backend.limits();
+  const DeviceInfo& info = context.info();
+  // Within the texel limits too: the texel-input copy shaders read through views.
+  const PlanLimits limits = PlanLimits::from_device(info, info.texel_input);
   bytes = bytes / 32 * 32;  // whole elements of every access below
   StagedBuffers buffers(context, limits.max_allocation);
   const std::size_t src = buffers.add(bytes, false, false);  // contents do not matter
@@ -79,17 +81,19 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
   };
 
   // The copy shaders move vec4s (the bar every kernel is held to), and where the device can,
-  // vec4s as 64-bit words (what the float32 kernels do on CPU devices, words.glsl) and dvec4s:
-  // on llvmpipe an access costs per component, so wider components copy faster.
+  // vec4s as 64-bit words (what the float32 kernels do on CPU devices, words.glsl), vec4s read
+  // as texels and written as 64-bit words (what they do where the device has the texel format),
+  // and dvec4s: on llvmpipe a storage-buffer access costs per component and lane, so wider
+  // components copy faster, and a texel fetch costs less than either.
   struct Access {
     const char* name;     // in the ceiling's name
     const char* variant;  // of the embedded kernels
     std::uint64_t element;
     bool available;
   };
-  const DeviceInfo& info = context.info();
   const Access accesses[] = {{"vec4", "_f32", 16, true},
                              {"u64x2", "_f32w", 16, info.int64},
+                             {"texel", kTexelInputVariant, 16, info.int64 && info.texel_input},
                              {"dvec4", "_f64", 32, info.float64}};
   for (const Access& a : accesses) {
     if (!a.available) continue;

@@ -150,6 +150,12 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
       std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations);
   info.max_allocation_size = maintenance3.maxMemoryAllocationSize;
   info.min_storage_offset_alignment = limits.minStorageBufferOffsetAlignment;
+  VkFormatProperties texel_format{};
+  vkGetPhysicalDeviceFormatProperties(device, VK_FORMAT_R32G32B32A32_UINT, &texel_format);
+  info.texel_input =
+      (texel_format.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
+  info.max_texel_buffer_elements = limits.maxTexelBufferElements;
+  info.min_texel_offset_alignment = limits.minTexelBufferOffsetAlignment;
   for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h)
     if (memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
       info.device_memory = std::max<std::uint64_t>(info.device_memory, memory.memoryHeaps[h].size);

@@ -1,5 +1,6 @@
 #include "vulkan/executor.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -21,6 +22,17 @@ void copy(VkCommandBuffer cmd, const BufferSet& buffers, const Copy& c) {
   if (c.bytes == 0) return;
   VkBufferCopy region{0, 0, c.bytes};
   vkCmdCopyBuffer(cmd, buffers.buffer(c.source), buffers.buffer(c.target), 1, &region);
+}
+
+// A binding seen as 16-byte texels: its range rounded up to whole texels, which stays within
+// the buffer (BufferSet sizes buffers in whole 16-byte units, offsets are aligned).
+BufferView texel_view(VkDevice device, const BufferSet& buffers, const Binding& binding) {
+  VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  info.buffer = buffers.buffer(binding.buffer);
+  info.format = kInputTexelFormat;
+  info.offset = binding.offset;
+  info.range = (binding.range + 15) / 16 * 16;
+  return make_buffer_view(device, info);
 }
 
 }  // namespace
@@ -59,15 +71,22 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
   SUBDIV_VK_CHECK(vkAllocateCommandBuffers(device, &alloc, &cmd_));
   const VkCommandBuffer cmd = cmd_;
 
-  // One descriptor set per dispatch, all from one pool that lives as long as this job.
+  // One descriptor set per dispatch, all from one pool that lives as long as this job, as do
+  // the texel views of the bindings the kernel reads as texels.
   std::vector<VkDescriptorSet> sets(dispatch_count);
   if (dispatch_count > 0) {
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                              dispatch_count * kernel.bindings()};
+    std::vector<VkDescriptorPoolSize> sizes;
+    for (std::uint32_t b = 0; b < kernel.bindings(); ++b) {
+      const VkDescriptorType type = kernel.descriptor_type(b);
+      auto it = std::find_if(sizes.begin(), sizes.end(),
+                             [&](const VkDescriptorPoolSize& s) { return s.type == type; });
+      if (it == sizes.end()) it = sizes.insert(sizes.end(), {type, 0});
+      it->descriptorCount += dispatch_count;
+    }
     VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     info.maxSets = dispatch_count;
-    info.poolSizeCount = 1;
-    info.pPoolSizes = &size;
+    info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+    info.pPoolSizes = sizes.data();
     descriptors_ = make_descriptor_pool(device, info);
     std::vector<VkDescriptorSetLayout> layouts(dispatch_count, kernel.set_layout());
     VkDescriptorSetAllocateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
@@ -75,23 +94,32 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
     set_info.descriptorSetCount = dispatch_count;
     set_info.pSetLayouts = layouts.data();
     SUBDIV_VK_CHECK(vkAllocateDescriptorSets(device, &set_info, sets.data()));
+    // The writes point into these two, so neither may grow past what is reserved.
     std::vector<VkDescriptorBufferInfo> infos;
-    std::vector<VkWriteDescriptorSet> writes;
+    std::vector<VkBufferView> view_handles;
     infos.reserve(dispatch_count * kernel.bindings());
+    view_handles.reserve(dispatch_count * kernel.bindings());
+    std::vector<VkWriteDescriptorSet> writes;
     std::size_t s = 0;
     for (const auto& level : recording.levels)
       for (const Dispatch& d : level) {
         if (d.bindings.size() != kernel.bindings())
           throw std::logic_error("a dispatch's bindings do not match its kernel's layout");
         for (std::uint32_t b = 0; b < d.bindings.size(); ++b) {
-          infos.push_back(
-              {buffers.buffer(d.bindings[b].buffer), d.bindings[b].offset, d.bindings[b].range});
+          const Binding& binding = d.bindings[b];
           VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
           w.dstSet = sets[s];
           w.dstBinding = b;
           w.descriptorCount = 1;
-          w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-          w.pBufferInfo = &infos.back();
+          w.descriptorType = kernel.descriptor_type(b);
+          if (w.descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+            views_.push_back(texel_view(device, buffers, binding));
+            view_handles.push_back(views_.back().get());
+            w.pTexelBufferView = &view_handles.back();
+          } else {
+            infos.push_back({buffers.buffer(binding.buffer), binding.offset, binding.range});
+            w.pBufferInfo = &infos.back();
+          }
           writes.push_back(w);
         }
         ++s;

@@ -14,7 +14,8 @@
 
 namespace subdiv::vk {
 
-// One storage-buffer binding: a byte range of a buffer of the BufferSet.
+// One binding: a byte range of a buffer of the BufferSet (a storage buffer, or a texel view of
+// the range where the kernel reads the binding as texels).
 struct Binding {
   std::size_t buffer = 0;
   VkDeviceSize offset = 0;
@@ -60,6 +61,7 @@ class RecordedJob {
   const Context* context_;
   CommandPool pool_;
   DescriptorPool descriptors_;
+  std::vector<BufferView> views_;  // of the bindings read as texels
   QueryPool queries_;
   Fence fence_;
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;  // freed with pool_

@@ -20,6 +20,10 @@ Buffer make_buffer(VkDevice device, const VkBufferCreateInfo& info) {
   return create<Buffer>(device, info, vkCreateBuffer, "vkCreateBuffer");
 }
 
+BufferView make_buffer_view(VkDevice device, const VkBufferViewCreateInfo& info) {
+  return create<BufferView>(device, info, vkCreateBufferView, "vkCreateBufferView");
+}
+
 Memory make_memory(VkDevice device, const VkMemoryAllocateInfo& info) {
   return create<Memory>(device, info, vkAllocateMemory, "vkAllocateMemory");
 }

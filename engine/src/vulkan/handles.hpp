@@ -51,6 +51,7 @@ class DeviceObject {
   using Name = DeviceObject<VkType, Name##Destroy>;
 
 SUBDIV_DEVICE_OBJECT(Buffer, VkBuffer, vkDestroyBuffer)
+SUBDIV_DEVICE_OBJECT(BufferView, VkBufferView, vkDestroyBufferView)
 SUBDIV_DEVICE_OBJECT(Memory, VkDeviceMemory, vkFreeMemory)
 SUBDIV_DEVICE_OBJECT(CommandPool, VkCommandPool, vkDestroyCommandPool)
 SUBDIV_DEVICE_OBJECT(Fence, VkFence, vkDestroyFence)
@@ -64,6 +65,7 @@ SUBDIV_DEVICE_OBJECT(QueryPool, VkQueryPool, vkDestroyQueryPool)
 #undef SUBDIV_DEVICE_OBJECT
 
 Buffer make_buffer(VkDevice device, const VkBufferCreateInfo& info);
+BufferView make_buffer_view(VkDevice device, const VkBufferViewCreateInfo& info);
 Memory make_memory(VkDevice device, const VkMemoryAllocateInfo& info);
 CommandPool make_command_pool(VkDevice device, const VkCommandPoolCreateInfo& info);
 Fence make_fence(VkDevice device);

@@ -32,11 +32,12 @@ Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string&
   k.bindings_ = bindings;
   k.push_bytes_ = push_bytes;
   k.local_size_ = local_size;
+  k.texel_input_ = name.ends_with(kTexelInputVariant);
 
   std::vector<VkDescriptorSetLayoutBinding> layout_bindings(bindings);
   for (std::uint32_t b = 0; b < bindings; ++b) {
     layout_bindings[b].binding = b;
-    layout_bindings[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    layout_bindings[b].descriptorType = k.descriptor_type(b);
     layout_bindings[b].descriptorCount = 1;
     layout_bindings[b].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }

@@ -1,5 +1,6 @@
-// A compute kernel: the embedded SPIR-V, its descriptor set layout (N storage buffers), its
-// push-constant range and the pipeline, with the workgroup size as specialization constant 0.
+// A compute kernel: the embedded SPIR-V, its descriptor set layout (N storage buffers, binding 0
+// a uniform texel buffer in the texel-input variants), its push-constant range and the
+// pipeline, with the workgroup size as specialization constant 0.
 #pragma once
 
 #include <volk.h>
@@ -38,9 +39,15 @@ class Specialization {
   std::vector<std::byte> data_;
 };
 
+// The variant suffix of kernels that read binding 0 (the level read) as a uniform texel buffer
+// of R32G32B32A32_UINT texels and write 64-bit words: float32 on CPU devices (words.glsl).
+inline constexpr const char* kTexelInputVariant = "_f32t";
+// The texel format those kernels read.
+inline constexpr VkFormat kInputTexelFormat = VK_FORMAT_R32G32B32A32_UINT;
+
 class Kernel {
  public:
-  // `name` is the embedded shader, e.g. "mask_level_f32".
+  // `name` is the embedded shader, e.g. "mask_level_f32"; its variant decides binding 0's type.
   static Kernel create(VkDevice device, VkPipelineCache cache, const std::string& name,
                        std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size,
                        const Specialization& constants = {});
@@ -49,6 +56,11 @@ class Kernel {
   VkPipelineLayout layout() const { return layout_.get(); }
   VkDescriptorSetLayout set_layout() const { return set_layout_.get(); }
   std::uint32_t bindings() const { return bindings_; }
+  // STORAGE_BUFFER, or UNIFORM_TEXEL_BUFFER for binding 0 of a texel-input variant.
+  VkDescriptorType descriptor_type(std::uint32_t binding) const {
+    return binding == 0 && texel_input_ ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                        : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  }
   std::uint32_t push_bytes() const { return push_bytes_; }
   std::uint32_t local_size() const { return local_size_; }
 
@@ -59,6 +71,7 @@ class Kernel {
   std::uint32_t bindings_ = 0;
   std::uint32_t push_bytes_ = 0;
   std::uint32_t local_size_ = 0;
+  bool texel_input_ = false;
 };
 
 // The pipeline cache kept across runs in a file per device. A file written for another device
