@@ -3,7 +3,7 @@
 # Compiles every compute shader once per precision variant (f32, and f64 with SUBDIV_F64), the
 # WORDS64 ones once more as f32w (float32 moved in 64-bit words, SUBDIV_WORDS64; see
 # shaders/words.glsl) and the TEXEL ones as f32t (f32w reading binding 0 as texels,
-# SUBDIV_TEXEL_IN) with glslangValidator into a C array header in the build tree, and
+# SUBDIV_TEXEL_IN) and f64t (f64 reading texels) with glslangValidator into a C array header in the build tree, and
 # generates embedded_shaders.cpp, a table the engine looks kernels up in by name
 # (mask_level_f32w). Nothing is read from disk at run time and no SPIR-V is committed.
 function(subdiv_embed_shaders)
@@ -20,7 +20,7 @@ function(subdiv_embed_shaders)
       list(APPEND variants f32w)
     endif()
     if(src IN_LIST ARG_TEXEL)
-      list(APPEND variants f32t)
+      list(APPEND variants f32t f64t)
     endif()
     foreach(variant IN LISTS variants)
       if(variant STREQUAL "f64")
@@ -29,6 +29,8 @@ function(subdiv_embed_shaders)
         set(defines -DSUBDIV_WORDS64=1)
       elseif(variant STREQUAL "f32t")
         set(defines -DSUBDIV_WORDS64=1 -DSUBDIV_TEXEL_IN=1)
+      elseif(variant STREQUAL "f64t")
+        set(defines -DSUBDIV_F64=1 -DSUBDIV_TEXEL_IN=1)
       else()
         set(defines)
       endif()

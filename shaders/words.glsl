@@ -6,48 +6,66 @@
 // every component of a buffer access into a scalar load or store of its own for each lane,
 // that halves the accesses (a copy shader: 11 -> 15 GB/s); GPUs coalesce either way, so the
 // engine uses it on CPU devices (VulkanBackend::words64). It needs shaderInt64. Built with
-// SUBDIV_TEXEL_IN too (*_f32t), a kernel reads its input as texels instead (below).
+// SUBDIV_TEXEL_IN (*_f32t: with 64-bit words out; *_f64t), a kernel reads its input as
+// texels instead (below).
 // Include it before any declaration: it may enable an extension.
 #if defined(SUBDIV_WORDS64) && !defined(SUBDIV_F64)
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #define SUBDIV_WORDS64_ENABLED 1  // for kernels with other buffers to read as 64-bit words
+#endif
 
+// ---- input: binding 0 ----
 #ifdef SUBDIV_TEXEL_IN
-// The texel-input variant (*_f32t, also 64-bit words out): binding 0 is a uniform texel buffer
-// of R32G32B32A32_UINT texels, one vec4 each. llvmpipe fetches the texels of all lanes with one
-// gather, where a storage-buffer load is a scalar load per lane and component whose value it
-// then moves into the lane's slot through memory, a store-forwarding stall each time
-// (BENCHMARKS.md, entry 33); a 1:2 expand shader ran 2.5x faster reading texels.
+// The texel-input variants: binding 0 is a uniform texel buffer of R32G32B32A32_UINT texels,
+// one vec4 or half a dvec4 each. llvmpipe fetches the texels of all lanes with one gather,
+// where a storage-buffer load is a scalar load per lane and component whose value it then
+// moves into the lane's slot through memory, a store-forwarding stall each time (BENCHMARKS.md,
+// entry 33); a 1:2 expand shader ran 2.5x faster reading texels.
 layout(set = 0, binding = 0) uniform usamplerBuffer in_texels;
+#ifdef SUBDIV_F64
+VEC4 load_vec4(uint i) {
+  const uvec4 a = texelFetch(in_texels, int(2u * i)), b = texelFetch(in_texels, int(2u * i + 1u));
+  return VEC4(packDouble2x32(a.xy), packDouble2x32(a.zw), packDouble2x32(b.xy),
+              packDouble2x32(b.zw));
+}
 
-vec4 load_vec4(uint i) { return uintBitsToFloat(texelFetch(in_texels, int(i))); }
+SCALAR load_scalar(uint i) {
+  const uvec4 t = texelFetch(in_texels, int(i / 2u));
+  return packDouble2x32(i % 2u == 0u ? t.xy : t.zw);
+}
+#else
+VEC4 load_vec4(uint i) { return uintBitsToFloat(texelFetch(in_texels, int(i))); }
 
 SCALAR load_scalar(uint i) { return uintBitsToFloat(texelFetch(in_texels, int(i / 4u))[i % 4u]); }
+#endif
 #else
+#ifdef SUBDIV_WORDS64_ENABLED
 layout(std430, set = 0, binding = 0) readonly buffer In { u64vec2 in_words[]; };
 
-vec4 load_vec4(uint i) {
+VEC4 load_vec4(uint i) {
   const u64vec2 w = in_words[i];
   return vec4(uintBitsToFloat(unpackUint2x32(w.x)), uintBitsToFloat(unpackUint2x32(w.y)));
 }
+#else
+layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
+
+VEC4 load_vec4(uint i) { return in_vecs[i]; }
 #endif
+// Binding 0 seen as scalars, for kernels that read single coordinates.
+layout(std430, set = 0, binding = 0) readonly buffer InScalars { SCALAR in_s[]; };
+
+SCALAR load_scalar(uint i) { return in_s[i]; }
+#endif
+
+// ---- output: binding 1 ----
+#ifdef SUBDIV_WORDS64_ENABLED
 layout(std430, set = 0, binding = 1) writeonly buffer Out { u64vec2 out_words[]; };
 
 void store_vec4(uint i, vec4 v) {
   out_words[i] = u64vec2(packUint2x32(floatBitsToUint(v.xy)), packUint2x32(floatBitsToUint(v.zw)));
 }
 #else
-layout(std430, set = 0, binding = 0) readonly buffer In { VEC4 in_vecs[]; };
 layout(std430, set = 0, binding = 1) writeonly buffer Out { VEC4 out_vecs[]; };
 
-VEC4 load_vec4(uint i) { return in_vecs[i]; }
-
 void store_vec4(uint i, VEC4 v) { out_vecs[i] = v; }
-#endif
-
-#ifndef SUBDIV_TEXEL_IN
-// Binding 0 seen as scalars, for kernels that read single coordinates.
-layout(std430, set = 0, binding = 0) readonly buffer InScalars { SCALAR in_s[]; };
-
-SCALAR load_scalar(uint i) { return in_s[i]; }
 #endif

@@ -18,6 +18,7 @@ TEST_F(GpuTest, CeilingsAreMeasuredWithinTheDeviceLimits) {
   if (gpu().device()->int64) accesses.push_back("u64x2");
   if (gpu().device()->int64 && gpu().device()->texel_input) accesses.push_back("texel");
   if (gpu().device()->float64) accesses.push_back("dvec4");
+  if (gpu().device()->float64 && gpu().device()->texel_input) accesses.push_back("dvec4_texel");
   ASSERT_EQ(ceilings.size(), 7 * accesses.size() + 1);
   for (std::size_t a = 0; a < accesses.size(); ++a) {
     EXPECT_EQ(ceilings[7 * a + 2].name, "copy_shader_4_" + accesses[a] + "_strided");

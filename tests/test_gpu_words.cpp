@@ -87,7 +87,9 @@ TEST_F(Words64, TheVariableChoosesTheKernel) {
   options.indexed = false;
   if (wide_->device()->float64) {  // float64 data is already moved in 64-bit components
     options.precision = Precision::F64;
-    EXPECT_EQ(wide_->summarize(MaskScheme::bspline(3), curve, options).kernel, "mask_level_f64");
+    EXPECT_EQ(wide_->summarize(MaskScheme::bspline(3), curve, options).kernel,
+              wide_->device()->texel_input ? "mask_level_f64t" : "mask_level_f64");
+    EXPECT_EQ(words_->summarize(MaskScheme::bspline(3), curve, options).kernel, "mask_level_f64");
   }
 }
 
@@ -122,6 +124,40 @@ TEST_F(Words64, MaskKernelsAgreeBitForBit) {
             tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
       }
   }
+}
+
+// Float64 read as texels (words_ reads storage buffers): the unrolled and the plain mask
+// kernel, and the unrolled IFS kernel.
+TEST_F(Words64, Float64KernelsAgreeBitForBit) {
+  if (!wide_->device()->float64) GTEST_SKIP() << "no shaderFloat64";
+  RefineOptions options;
+  options.precision = Precision::F64;
+  for (const char* unroll_from : {"0", "100000000"}) {
+    ScopedEnv unroll("SUBDIV_UNROLL_FROM", unroll_from);
+    for (int dim : {2, 3}) {
+      const std::uint64_t seed = fresh_seed();
+      SCOPED_TRACE(seed_note(seed) + ", dim " + std::to_string(dim) +
+                   ", SUBDIV_UNROLL_FROM=" + unroll_from);
+      std::mt19937_64 rng(seed);
+      const MaskScheme scheme = MaskScheme::bspline(3);
+      const CurveBatch input = random_curves(rng, dim, 4, scheme.support() - 1, 150, 0.5, 0.0, 1.0);
+      options.levels = 1 + static_cast<int>(rng() % 4);
+      const CurveBatch wide = wide_->refine(scheme, input, options).last();
+      const CurveBatch words = words_->refine(scheme, input, options).last();
+      ASSERT_EQ(wide.offsets, words.offsets);
+      EXPECT_EQ(wide.coords, words.coords);
+      const auto cpu = reference::refine_curves(scheme, input, options.levels, false);
+      EXPECT_LE(max_abs_diff(wide.coords, cpu.back().coords),
+                tolerance(Precision::F64, options.levels, scheme.growth(), max_abs(input.coords)));
+    }
+  }
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed) + ", Sierpinski");
+  std::mt19937_64 rng(seed);
+  const PieceBatch pieces = random_pieces(rng, 2, 3, 1 + static_cast<int>(rng() % 9));
+  options.levels = 1 + static_cast<int>(rng() % 5);
+  EXPECT_EQ(wide_->refine(IfsScheme::sierpinski(), pieces, options).last().coords,
+            words_->refine(IfsScheme::sierpinski(), pieces, options).last().coords);
 }
 
 TEST_F(Words64, IfsKernelsAgreeBitForBit) {

@@ -51,8 +51,8 @@ void store_u32(void* target, const std::vector<std::uint32_t>& values) {
 // VulkanBackend::words64 and texel_input).
 std::string variant(const std::string& kernel, std::size_t scalar_bytes, bool words64 = false,
                     bool texels = false) {
-  if (scalar_bytes == 8) return kernel + "_f64";
-  if (words64 && texels) return kernel + kTexelInputVariant;
+  if (scalar_bytes == 8) return kernel + (texels ? "_f64t" : "_f64");
+  if (words64 && texels) return kernel + "_f32t";
   return kernel + (words64 ? "_f32w" : "_f32");
 }
 
@@ -63,8 +63,8 @@ bool use_words64(const DeviceInfo& device) {
   return device.type == "cpu";
 }
 
-// Reading the input as texels pays where 64-bit words do (llvmpipe, words.glsl) and needs the
-// texel format; SUBDIV_TEXEL_INPUT=0 turns it off.
+// Reading the input as texels pays where 64-bit words do (llvmpipe, words.glsl), for float32
+// and float64 alike, and needs the texel format; SUBDIV_TEXEL_INPUT=0 turns it off.
 bool use_texel_input(const DeviceInfo& device, bool words64) {
   if (!words64 || !device.texel_input) return false;
   const char* env = std::getenv("SUBDIV_TEXEL_INPUT");

@@ -82,11 +82,12 @@ class VulkanBackend {
   // devices with shaderInt64, where that halves llvmpipe's per-component accesses;
   // SUBDIV_WORDS64=0 or 1 overrides (1 still needs shaderInt64).
   bool words64() const { return words64_; }
-  // Whether those kernels read their input as uniform texel buffers (the *_f32t variants): with
-  // words64 where the device has the texel format; SUBDIV_TEXEL_INPUT=0 turns it off.
+  // Whether those kernels, and the float64 ones, read their input as uniform texel buffers (the
+  // *_f32t and *_f64t variants): with words64 where the device has the texel format;
+  // SUBDIV_TEXEL_INPUT=0 turns it off.
   bool texel_input() const { return texel_input_; }
   // The embedded kernel a plan's levels run, e.g. "mask_level_f32w" (f32w: float32 in 64-bit
-  // words, f32t: that reading texels, f32, f64), "ifs_unrolled_f32t", "ifs_level_f64".
+  // words, f32t: that reading texels, f32, f64, f64t), "ifs_unrolled_f32t", "ifs_level_f64".
   std::string kernel_name(const MaskPlan& plan) const;
   std::string kernel_name(const IfsPlan& plan) const;
 

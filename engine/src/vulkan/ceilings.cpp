@@ -83,8 +83,9 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
   // The copy shaders move vec4s (the bar every kernel is held to), and where the device can,
   // vec4s as 64-bit words (what the float32 kernels do on CPU devices, words.glsl), vec4s read
   // as texels and written as 64-bit words (what they do where the device has the texel format),
-  // and dvec4s: on llvmpipe a storage-buffer access costs per component and lane, so wider
-  // components copy faster, and a texel fetch costs less than either.
+  // and dvec4s, read from storage buffers and as texels: on llvmpipe a storage-buffer access costs
+  // per component and lane, so wider components copy faster, and a texel fetch costs less than
+  // either.
   struct Access {
     const char* name;     // in the ceiling's name
     const char* variant;  // of the embedded kernels
@@ -93,8 +94,9 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
   };
   const Access accesses[] = {{"vec4", "_f32", 16, true},
                              {"u64x2", "_f32w", 16, info.int64},
-                             {"texel", kTexelInputVariant, 16, info.int64 && info.texel_input},
-                             {"dvec4", "_f64", 32, info.float64}};
+                             {"texel", "_f32t", 16, info.int64 && info.texel_input},
+                             {"dvec4", "_f64", 32, info.float64},
+                             {"dvec4_texel", "_f64t", 32, info.float64 && info.texel_input}};
   for (const Access& a : accesses) {
     if (!a.available) continue;
     const std::string access = a.name;

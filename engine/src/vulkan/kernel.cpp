@@ -32,7 +32,7 @@ Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string&
   k.bindings_ = bindings;
   k.push_bytes_ = push_bytes;
   k.local_size_ = local_size;
-  k.texel_input_ = name.ends_with(kTexelInputVariant);
+  k.texel_input_ = reads_texels(name);
 
   std::vector<VkDescriptorSetLayoutBinding> layout_bindings(bindings);
   for (std::uint32_t b = 0; b < bindings; ++b) {

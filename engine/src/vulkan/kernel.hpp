@@ -39,9 +39,12 @@ class Specialization {
   std::vector<std::byte> data_;
 };
 
-// The variant suffix of kernels that read binding 0 (the level read) as a uniform texel buffer
-// of R32G32B32A32_UINT texels and write 64-bit words: float32 on CPU devices (words.glsl).
-inline constexpr const char* kTexelInputVariant = "_f32t";
+// Whether an embedded kernel is a texel-input variant, which reads binding 0 (the level read)
+// as a uniform texel buffer of R32G32B32A32_UINT texels: "_f32t" (64-bit words out) and
+// "_f64t", what CPU devices run (words.glsl).
+inline bool reads_texels(const std::string& name) {
+  return name.ends_with("_f32t") || name.ends_with("_f64t");
+}
 // The texel format those kernels read.
 inline constexpr VkFormat kInputTexelFormat = VK_FORMAT_R32G32B32A32_UINT;
 
