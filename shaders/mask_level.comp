@@ -133,8 +133,12 @@ layout(push_constant) uniform Push { MaskLevelParams p; };
 // The mask's bits (float, or a double as two uints), for masks too long to unroll.
 layout(std430, set = 0, binding = 2) readonly buffer Mask { uint mask_bits[]; };
 // Per block of a batch: its window's first input position and its first output position; as
-// one 64-bit word where the kernel moves 64-bit words (a load per lane fewer on llvmpipe).
-#ifdef SUBDIV_WORDS64_ENABLED
+// a texel in the texel-input variants (R32G32_UINT; one gather for all lanes on llvmpipe), as
+// one 64-bit word where the kernel moves 64-bit words (a load per lane fewer than two uints).
+#if defined(SUBDIV_TEXEL_IN)
+layout(set = 0, binding = 3) uniform usamplerBuffer block_starts;
+uvec2 block_start(uint i) { return texelFetch(block_starts, int(i)).xy; }
+#elif defined(SUBDIV_WORDS64_ENABLED)
 layout(std430, set = 0, binding = 3) readonly buffer BlockStarts { uint64_t block_starts[]; };
 uvec2 block_start(uint i) { return unpackUint2x32(block_starts[i]); }
 #else

@@ -25,8 +25,8 @@ struct DeviceInfo {
   std::uint64_t max_allocation_size = 0;
   std::uint64_t device_memory = 0;  // size of the largest DEVICE_LOCAL heap
   std::uint64_t min_storage_offset_alignment = 0;
-  // Uniform texel buffers of R32G32B32A32_UINT texels (16 bytes): how float32 kernels read their
-  // input on CPU devices, where a texel fetch costs less than a storage-buffer load.
+  // Uniform texel buffers of R32G32B32A32_UINT and R32G32_UINT texels: how the kernels read
+  // their input on CPU devices, where a texel fetch costs less than a storage-buffer load.
   bool texel_input = false;
   std::uint64_t max_texel_buffer_elements = 0;
   std::uint64_t min_texel_offset_alignment = 0;

@@ -150,10 +150,14 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
       std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations);
   info.max_allocation_size = maintenance3.maxMemoryAllocationSize;
   info.min_storage_offset_alignment = limits.minStorageBufferOffsetAlignment;
-  VkFormatProperties texel_format{};
-  vkGetPhysicalDeviceFormatProperties(device, VK_FORMAT_R32G32B32A32_UINT, &texel_format);
-  info.texel_input =
-      (texel_format.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
+  // The texel formats the texel-input kernels read (vec4s, and the mask kernel's block starts).
+  info.texel_input = true;
+  for (VkFormat format : {VK_FORMAT_R32G32B32A32_UINT, VK_FORMAT_R32G32_UINT}) {
+    VkFormatProperties texel_format{};
+    vkGetPhysicalDeviceFormatProperties(device, format, &texel_format);
+    info.texel_input = info.texel_input && (texel_format.bufferFeatures &
+                                            VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
+  }
   info.max_texel_buffer_elements = limits.maxTexelBufferElements;
   info.min_texel_offset_alignment = limits.minTexelBufferOffsetAlignment;
   for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h)

@@ -24,12 +24,14 @@ void copy(VkCommandBuffer cmd, const BufferSet& buffers, const Copy& c) {
   vkCmdCopyBuffer(cmd, buffers.buffer(c.source), buffers.buffer(c.target), 1, &region);
 }
 
-// A binding seen as 16-byte texels: its range rounded up to whole texels, which stays within
-// the buffer (BufferSet sizes buffers in whole 16-byte units, offsets are aligned).
-BufferView texel_view(VkDevice device, const BufferSet& buffers, const Binding& binding) {
+// A binding seen as texels of 16 or 8 bytes: its range rounded up to 16 bytes, whole texels
+// that stay within the buffer (BufferSet sizes buffers in whole 16-byte units, offsets are
+// aligned).
+BufferView texel_view(VkDevice device, const BufferSet& buffers, const Binding& binding,
+                      VkFormat format) {
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   info.buffer = buffers.buffer(binding.buffer);
-  info.format = kInputTexelFormat;
+  info.format = format;
   info.offset = binding.offset;
   info.range = (binding.range + 15) / 16 * 16;
   return make_buffer_view(device, info);
@@ -113,7 +115,7 @@ RecordedJob::RecordedJob(const Context& context, const Kernel& kernel, const Buf
           w.descriptorCount = 1;
           w.descriptorType = kernel.descriptor_type(b);
           if (w.descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
-            views_.push_back(texel_view(device, buffers, binding));
+            views_.push_back(texel_view(device, buffers, binding, kernel.texel_format(b)));
             view_handles.push_back(views_.back().get());
             w.pTexelBufferView = &view_handles.back();
           } else {

@@ -25,6 +25,13 @@ std::string Specialization::key() const {
   return key;
 }
 
+VkFormat texel_format(const std::string& name, std::uint32_t binding) {
+  if (!reads_texels(name)) return VK_FORMAT_UNDEFINED;
+  if (binding == 0) return VK_FORMAT_R32G32B32A32_UINT;
+  if (binding == 3 && name.starts_with("mask_level")) return VK_FORMAT_R32G32_UINT;
+  return VK_FORMAT_UNDEFINED;
+}
+
 Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string& name,
                       std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size,
                       const Specialization& constants) {
@@ -32,7 +39,8 @@ Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string&
   k.bindings_ = bindings;
   k.push_bytes_ = push_bytes;
   k.local_size_ = local_size;
-  k.texel_input_ = reads_texels(name);
+  for (std::uint32_t b = 0; b < bindings; ++b)
+    k.texel_formats_.push_back(vk::texel_format(name, b));
 
   std::vector<VkDescriptorSetLayoutBinding> layout_bindings(bindings);
   for (std::uint32_t b = 0; b < bindings; ++b) {

@@ -45,8 +45,10 @@ class Specialization {
 inline bool reads_texels(const std::string& name) {
   return name.ends_with("_f32t") || name.ends_with("_f64t");
 }
-// The texel format those kernels read.
-inline constexpr VkFormat kInputTexelFormat = VK_FORMAT_R32G32B32A32_UINT;
+// The format of a kernel's binding where the shader declares it a uniform texel buffer, else
+// VK_FORMAT_UNDEFINED (a storage buffer): in the texel-input variants the level read, and the
+// mask kernel's block starts (uvec2 texels, mask_level.comp).
+VkFormat texel_format(const std::string& name, std::uint32_t binding);
 
 class Kernel {
  public:
@@ -59,10 +61,12 @@ class Kernel {
   VkPipelineLayout layout() const { return layout_.get(); }
   VkDescriptorSetLayout set_layout() const { return set_layout_.get(); }
   std::uint32_t bindings() const { return bindings_; }
-  // STORAGE_BUFFER, or UNIFORM_TEXEL_BUFFER for binding 0 of a texel-input variant.
+  // The texel format of a binding read as a uniform texel buffer; VK_FORMAT_UNDEFINED for a
+  // storage buffer.
+  VkFormat texel_format(std::uint32_t binding) const { return texel_formats_[binding]; }
   VkDescriptorType descriptor_type(std::uint32_t binding) const {
-    return binding == 0 && texel_input_ ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
-                                        : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    return texel_format(binding) != VK_FORMAT_UNDEFINED ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                                        : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   }
   std::uint32_t push_bytes() const { return push_bytes_; }
   std::uint32_t local_size() const { return local_size_; }
@@ -74,7 +78,7 @@ class Kernel {
   std::uint32_t bindings_ = 0;
   std::uint32_t push_bytes_ = 0;
   std::uint32_t local_size_ = 0;
-  bool texel_input_ = false;
+  std::vector<VkFormat> texel_formats_;  // per binding
 };
 
 // The pipeline cache kept across runs in a file per device. A file written for another device
