@@ -1007,15 +1007,15 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
                "ceilings: GB/s of bytes read + written, median of %d runs, %llu MiB source%s\n",
                command.runs, static_cast<unsigned long long>(ceilings.bytes / kMiB),
                command.quick ? " (--quick: may sit partly in the host's last-level cache)" : "");
-  std::fprintf(out, "  %-32s %8.2f\n", "memcpy, 1 thread", ceilings.host.memcpy_gbps);
-  std::fprintf(out, "  %-32s %8.2f\n",
+  std::fprintf(out, "  %-38s %8.2f\n", "memcpy, 1 thread", ceilings.host.memcpy_gbps);
+  std::fprintf(out, "  %-38s %8.2f\n",
                ("memcpy, " + std::to_string(ceilings.host.threads) + " threads").c_str(),
                ceilings.host.memcpy_all_cores_gbps);
   for (const DeviceCeiling& d : ceilings.device) {
     if (d.gpu_gbps > 0)
-      std::fprintf(out, "  %-32s %8.2f   gpu time %8.2f\n", d.name.c_str(), d.gbps, d.gpu_gbps);
+      std::fprintf(out, "  %-38s %8.2f   gpu time %8.2f\n", d.name.c_str(), d.gbps, d.gpu_gbps);
     else
-      std::fprintf(out, "  %-32s %8.2f\n", d.name.c_str(), d.gbps);
+      std::fprintf(out, "  %-38s %8.2f\n", d.name.c_str(), d.gbps);
   }
   std::fprintf(out, "  best copy shader: %s, %.2f GB/s by %s time (of vec4s: %s, %.2f)\n\n",
                ceilings.best.name.c_str(), ceilings.best.gbps,
