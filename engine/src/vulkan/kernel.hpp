@@ -1,6 +1,6 @@
-// A compute kernel: the embedded SPIR-V, its descriptor set layout (N storage buffers, binding 0
-// a uniform texel buffer in the texel-input variants), its push-constant range and the
-// pipeline, with the workgroup size as specialization constant 0.
+// A compute kernel: the embedded SPIR-V, its descriptor set layout (N storage buffers, some of
+// them uniform texel buffers in the texel-input variants: texel_format), its push-constant
+// range and the pipeline, with the workgroup size as specialization constant 0.
 #pragma once
 
 #include <volk.h>
