@@ -129,7 +129,7 @@ TEST_F(Words64, MaskKernelsAgreeBitForBit) {
 // Float64 read as texels (words_ reads storage buffers): the unrolled and the plain mask
 // kernel, and the unrolled IFS kernel.
 TEST_F(Words64, Float64KernelsAgreeBitForBit) {
-  if (!wide_->device()->float64) GTEST_SKIP() << "no shaderFloat64";
+  ASSERT_TRUE(wide_->device()->float64) << "the float64 suites need shaderFloat64, as the others";
   RefineOptions options;
   options.precision = Precision::F64;
   for (const char* unroll_from : {"0", "100000000"}) {
