@@ -214,6 +214,11 @@ TEST(Devices, ListsLavapipe) {
   EXPECT_NE(r.out.find("int64:                    yes"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("max storage buffer range: 128.0 MiB (134217728 bytes)"), std::string::npos)
       << r.out;
+  // lavapipe: 2^27 texels of 16 bytes (Mesa 22.3), which the kernels read on CPU devices.
+  EXPECT_NE(
+      r.out.find("texel input:              yes, up to 2.00 GiB (2147483648 bytes) a binding"),
+      std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("default: device "), std::string::npos);
 }
 
