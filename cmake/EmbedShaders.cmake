@@ -3,9 +3,9 @@
 # Compiles every compute shader once per precision variant (f32, and f64 with SUBDIV_F64), the
 # WORDS64 ones once more as f32w (float32 moved in 64-bit words, SUBDIV_WORDS64; see
 # shaders/words.glsl) and the TEXEL ones as f32t (f32w reading binding 0 as texels,
-# SUBDIV_TEXEL_IN) and f64t (f64 reading texels) with glslangValidator into a C array header in the build tree, and
-# generates embedded_shaders.cpp, a table the engine looks kernels up in by name
-# (mask_level_f32w). Nothing is read from disk at run time and no SPIR-V is committed.
+# SUBDIV_TEXEL_IN) and f64t (f64 reading texels) with glslangValidator into a C array header
+# in the build tree, and generates embedded_shaders.cpp, a table the engine looks kernels up
+# in by name (mask_level_f32w). Nothing is read from disk at run time and no SPIR-V is committed.
 function(subdiv_embed_shaders)
   cmake_parse_arguments(ARG "" "TARGET" "SOURCES;WORDS64;TEXEL;INCLUDES" ${ARGN})
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)

@@ -52,7 +52,7 @@ void store_u32(void* target, const std::vector<std::uint32_t>& values) {
 std::string variant(const std::string& kernel, std::size_t scalar_bytes, bool words64 = false,
                     bool texels = false) {
   if (scalar_bytes == 8) return kernel + (texels ? "_f64t" : "_f64");
-  if (words64 && texels) return kernel + "_f32t";
+  if (texels) return kernel + "_f32t";  // texels come with words64 (use_texel_input)
   return kernel + (words64 ? "_f32w" : "_f32");
 }
 

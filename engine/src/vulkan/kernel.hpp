@@ -52,7 +52,8 @@ VkFormat texel_format(const std::string& name, std::uint32_t binding);
 
 class Kernel {
  public:
-  // `name` is the embedded shader, e.g. "mask_level_f32"; its variant decides binding 0's type.
+  // `name` is the embedded shader, e.g. "mask_level_f32"; its variant decides which bindings
+  // are texel buffers (texel_format).
   static Kernel create(VkDevice device, VkPipelineCache cache, const std::string& name,
                        std::uint32_t bindings, std::uint32_t push_bytes, std::uint32_t local_size,
                        const Specialization& constants = {});
