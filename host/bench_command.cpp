@@ -368,8 +368,9 @@ Verification verify_pieces(const IfsScheme& scheme, const PieceBatch& input, con
 // The fastest of a set of ceiling shaders.
 struct BestShader {
   std::string name;
-  double gbps = 0;       // by GPU time where the device has timestamps
-  double wall_gbps = 0;  // by wall time
+  double gbps = 0;                // by GPU time where the device has timestamps
+  double wall_gbps = 0;           // by wall time
+  std::uint64_t bytes_moved = 0;  // by one run of it
 };
 
 struct Ceilings {
@@ -396,6 +397,8 @@ struct CaseResult {
   Spread wall;
   double gpu_ms = 0;
   std::optional<double> mpts, gbps, ratio_copy, ratio_vec4, ratio_memcpy, speedup;
+  std::optional<double> bar_gbps;     // the best copy shader, run beside the case's family
+  std::optional<double> ratio_sweep;  // to the same shader as the sweep measured it
   Verification verification;
   bool timed() const { return status == "ok"; }
 };
@@ -416,7 +419,9 @@ double mask_bytes(const CurveBatch& input, int support, int levels, std::size_t 
   return total * input.dim * static_cast<double>(scalar);
 }
 
-void fill_rates(CaseResult& r, const Ceilings& ceilings) {
+// `bar`: the runs of the best copy shader that took turns with the case's (none when the family
+// had no job to time).
+void fill_rates(CaseResult& r, const Ceilings& ceilings, const CaseResult* bar) {
   const double ms = r.gpu_ms > 0 ? r.gpu_ms : r.wall.median;
   if (ms <= 0) return;
   r.mpts = static_cast<double>(r.points) / (ms * 1e3);
@@ -428,7 +433,15 @@ void fill_rates(CaseResult& r, const Ceilings& ceilings) {
     if (copy > 0) return gbps_for_copy / copy;
     return std::nullopt;
   };
-  r.ratio_copy = ratio(ceilings.best);
+  r.ratio_sweep = ratio(ceilings.best);
+  r.ratio_copy = r.ratio_sweep;
+  if (bar && bar->timed()) {
+    const double bar_ms = by_gpu ? bar->gpu_ms : bar->wall.median;
+    if (bar_ms > 0) {
+      r.bar_gbps = static_cast<double>(ceilings.best.bytes_moved) / (bar_ms * 1e6);
+      r.ratio_copy = gbps_for_copy / *r.bar_gbps;
+    }
+  }
   r.ratio_vec4 = ratio(ceilings.best_vec4);
   if (ceilings.host.memcpy_all_cores_gbps > 0)
     r.ratio_memcpy = *r.gbps / ceilings.host.memcpy_all_cores_gbps;
@@ -441,7 +454,8 @@ struct TimedJob {
 };
 
 // Times the jobs together: a warm-up run of each, then `runs` rounds of one run of each, so
-// that a drift of the machine's speed during the rounds affects every job alike.
+// that a drift of the machine's speed during the rounds affects every job alike (the bar too,
+// when it is one of them).
 void time_jobs(std::vector<TimedJob>& jobs, int runs) {
   for (TimedJob& t : jobs) t.job.run();  // warm-up
   std::vector<std::vector<double>> wall(jobs.size()), gpu(jobs.size());
@@ -728,36 +742,45 @@ void start_case(Refiner& refiner, const BenchCase& c, const BenchCommand& comman
 }
 
 // The rates and ratios of a timed case.
-void finish_case(CaseResult& r, const Ceilings& ceilings) {
+void finish_case(CaseResult& r, const Ceilings& ceilings, const CaseResult* bar) {
   if (!r.timed()) return;
   if (r.c->kind != CaseKind::CliRefine) {
-    fill_rates(r, ceilings);
+    fill_rates(r, ceilings, bar);
   } else {
     r.mpts = static_cast<double>(r.points) / (r.wall.median * 1e3);
   }
-  if (r.c->kind == CaseKind::Latency) r.ratio_copy = r.ratio_vec4 = r.ratio_memcpy = std::nullopt;
+  if (r.c->kind == CaseKind::Latency)
+    r.ratio_copy = r.ratio_sweep = r.ratio_vec4 = r.ratio_memcpy = r.bar_gbps = std::nullopt;
   if (r.verification.cpu_ms > 0 && r.wall.median > 0)
     r.speedup = r.verification.cpu_ms / r.wall.median;
 }
 
 // Runs cases[first, last), one family or a single case: each prepared and verified, then the
-// verified jobs timed together (time_jobs), then each finished.
+// verified jobs timed together with the bar (time_jobs), then each finished. The bar, the best
+// copy shader of the sweep, takes turns with the family's jobs, so that each case's ratio to it
+// compares runs of the same minutes: the machine's speed drifts by more than the targets'
+// margins between the sweep and a case timed minutes later.
 void run_cases(Refiner& refiner, const std::vector<const BenchCase*>& cases, std::size_t first,
                std::size_t last, const BenchCommand& command, const Ceilings& ceilings,
-               VerifyMode mode, std::vector<CaseResult>& results) {
+               std::optional<PreparedJob>& bar, VerifyMode mode, std::vector<CaseResult>& results) {
   const std::size_t base = results.size();
   results.resize(base + (last - first));  // no reallocation below: `jobs` points into it
   std::vector<TimedJob> jobs;
   for (std::size_t k = first; k < last; ++k)
     start_case(refiner, *cases[k], command, mode, results[base + k - first], jobs);
+  const std::size_t case_jobs = jobs.size();
+  CaseResult bar_runs;
+  if (bar && case_jobs > 0) jobs.push_back({&bar_runs, std::move(*bar)});
   CaseResult timing;  // where a failure of the shared timing goes, for every job
   guarded(timing, [&] { time_jobs(jobs, command.runs); });
+  if (jobs.size() > case_jobs) bar.emplace(std::move(jobs.back().job));
   if (!timing.timed())
     for (TimedJob& t : jobs) {
       t.result->status = timing.status;
       t.result->reason = timing.reason;
     }
-  for (std::size_t k = base; k < results.size(); ++k) finish_case(results[k], ceilings);
+  for (std::size_t k = base; k < results.size(); ++k)
+    finish_case(results[k], ceilings, jobs.size() > case_jobs ? &bar_runs : nullptr);
 }
 
 // ---- ceilings -----------------------------------------------------------------------------
@@ -782,6 +805,7 @@ Ceilings measure(Refiner& refiner, bool quick, int runs) {
       if (g > best->gbps) {
         best->gbps = g;
         best->name = d.name;
+        best->bytes_moved = d.bytes_moved;
       }
       best->wall_gbps = std::max(best->wall_gbps, d.gbps);
     }
@@ -820,9 +844,10 @@ std::vector<Column> columns(int name_width) {
           {"prec", 4, true},          {"wall ms", 9, false},
           {"min-max ms", 17, false},  {"gpu ms", 9, false},
           {"Mpts/s", 8, false},       {"GB/s", 6, false},
-          {"xcopy", 5, false},        {"xvec4", 5, false},
-          {"xmemcpy", 7, false},      {"cpu ms", 9, false},
-          {"speed-up", 8, false},     {"verified", 8, true}};
+          {"bar", 5, false},          {"xcopy", 5, false},
+          {"xvec4", 5, false},        {"xmemcpy", 7, false},
+          {"cpu ms", 9, false},       {"speed-up", 8, false},
+          {"verified", 8, true}};
 }
 
 void print_row(std::FILE* out, const std::vector<Column>& cols,
@@ -862,6 +887,7 @@ std::vector<std::string> row_cells(const CaseResult& r) {
           sig3(opt(r.gpu_ms)),
           timed ? sig3(r.mpts) : "-",
           timed ? sig3(r.gbps) : "-",
+          timed ? sig3(r.bar_gbps) : "-",
           timed ? fixed(r.ratio_copy, 2) : "-",
           timed ? fixed(r.ratio_vec4, 2) : "-",
           timed ? fixed(r.ratio_memcpy, 2) : "-",
@@ -908,7 +934,9 @@ json case_json(const CaseResult& r) {
   j["kernel"] = r.kernel.empty() ? json(nullptr) : json(r.kernel);
   // Cases timed together, their runs taking turns (BenchCase::family).
   j["family"] = r.c->family.empty() ? json(nullptr) : json(r.c->family);
+  j["copy_shader_beside_gbps"] = timed ? optional_number(r.bar_gbps) : json(nullptr);
   j["ratio_to_copy_shader"] = timed ? optional_number(r.ratio_copy) : json(nullptr);
+  j["ratio_to_copy_shader_sweep"] = timed ? optional_number(r.ratio_sweep) : json(nullptr);
   j["ratio_to_vec4_copy_shader"] = timed ? optional_number(r.ratio_vec4) : json(nullptr);
   j["ratio_to_memcpy"] = timed ? optional_number(r.ratio_memcpy) : json(nullptr);
   j["cpu_ms"] = positive(r.verification.cpu_ms, timed);
@@ -1022,6 +1050,11 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
                ceilings.best_by_gpu ? "GPU" : "wall", ceilings.best_vec4.name.c_str(),
                ceilings.best_vec4.gbps);
 
+  // The bar, held for the whole run: it takes turns with every family's runs (run_cases).
+  std::optional<PreparedJob> bar;
+  if (!ceilings.best.name.empty())
+    bar.emplace(refiner.prepare_ceiling(ceilings.best.name, ceilings.bytes));
+
   int name_width = 4;
   for (const BenchCase* c : cases)
     name_width = std::max(name_width, static_cast<int>(c->name.size()));
@@ -1037,7 +1070,7 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
     while (last < cases.size() && !cases[first]->family.empty() &&
            cases[last]->family == cases[first]->family)
       ++last;
-    run_cases(refiner, cases, first, last, command, ceilings, mode, results);
+    run_cases(refiner, cases, first, last, command, ceilings, bar, mode, results);
     for (std::size_t k = results.size() - (last - first); k < results.size(); ++k)
       print_row(out, cols, row_cells(results[k]));
     first = last;
@@ -1050,14 +1083,16 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
       "exit), median of %d runs after a warm-up (cases a target compares, the four maps' "
       "forms and the batch with its long curve, take turns run by run); Mpts/s and GB/s from "
       "the median GPU time where there are timestamps, else wall; GB/s counts the logical "
-      "bytes every level reads and writes; xcopy: to the best copy shader (%s time), of any "
-      "access (vec4, 64-bit words, texels in, dvec4, dvec4 texels in); xvec4: to the best "
-      "that moves vec4s as four floats; xmemcpy: to "
+      "bytes every level reads and writes; bar: GB/s of the best copy shader of the sweep "
+      "(%s, of any access: vec4, 64-bit words, texels in, dvec4, dvec4 texels in), run in turn "
+      "with the case's runs; xcopy: to the bar (%s time); xvec4: to the sweep's best that "
+      "moves vec4s as four floats; xmemcpy: to "
       "memcpy on %u threads; cpu ms: the double-precision CPU reference, one run of the "
       "whole job (~: estimated from 1/16 of the job, sampled cases); speed-up: cpu ms / wall ms; "
       "full: every output point checked against the reference within "
       "subdiv::tolerance.\n",
-      command.runs, ceilings.best_by_gpu ? "GPU" : "wall", ceilings.host.threads);
+      command.runs, ceilings.best.name.c_str(), ceilings.best_by_gpu ? "GPU" : "wall",
+      ceilings.host.threads);
   int failed = 0, errors = 0, sampled = 0;
   for (const CaseResult& r : results) {
     if (r.status == "failed") ++failed;

@@ -28,6 +28,7 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_NE(r.out.find("memcpy, 1 thread"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("copy_buffer"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wall ms"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  bar  xcopy  xvec4"), std::string::npos) << r.out;
   const auto row = r.out.find("\nbspline3-closed-d3-L4 ");
   ASSERT_NE(row, std::string::npos) << r.out;
   const std::string line = r.out.substr(row + 1, r.out.find('\n', row + 1) - row - 1);
@@ -70,6 +71,8 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
                           "mpts_per_s",
                           "gbps",
                           "ratio_to_copy_shader",
+                          "copy_shader_beside_gbps",
+                          "ratio_to_copy_shader_sweep",
                           "ratio_to_memcpy",
                           "cpu_ms",
                           "speedup",
@@ -92,9 +95,17 @@ TEST(CliBench, QuickCaseVerifiesAndWritesJson) {
   EXPECT_EQ(c["points"], 1u << 20);
   for (const char* key :
        {"wall_ms", "wall_ms_min", "wall_ms_max", "mpts_per_s", "gbps", "ratio_to_copy_shader",
-        "ratio_to_vec4_copy_shader", "ratio_to_memcpy", "cpu_ms", "speedup"})
+        "copy_shader_beside_gbps", "ratio_to_copy_shader_sweep", "ratio_to_vec4_copy_shader",
+        "ratio_to_memcpy", "cpu_ms", "speedup"})
     EXPECT_GT(c[key].get<double>(), 0.0) << key;
-  EXPECT_GE(c["ratio_to_vec4_copy_shader"].get<double>(), c["ratio_to_copy_shader"].get<double>());
+  // The ratio is to the bar as it ran beside the case (lavapipe has timestamps: GPU time);
+  // the sweep's ratio is to the same shader as the sweep measured it, before the cases.
+  EXPECT_NEAR(c["ratio_to_copy_shader"].get<double>(),
+              c["gbps"].get<double>() / c["copy_shader_beside_gbps"].get<double>(), 1e-9);
+  EXPECT_NEAR(c["ratio_to_copy_shader_sweep"].get<double>(),
+              c["gbps"].get<double>() / j["ceilings"]["copy_shader_gbps"].get<double>(), 1e-9);
+  EXPECT_GE(c["ratio_to_vec4_copy_shader"].get<double>(),
+            c["ratio_to_copy_shader_sweep"].get<double>());
   EXPECT_LE(c["wall_ms_min"].get<double>(), c["wall_ms"].get<double>());
   EXPECT_LE(c["wall_ms"].get<double>(), c["wall_ms_max"].get<double>());
   EXPECT_LE(c["max_error"].get<double>(), c["tolerance"].get<double>());

@@ -31,6 +31,32 @@ TEST_F(GpuTest, CeilingsAreMeasuredWithinTheDeviceLimits) {
     EXPECT_GT(c.gbps, 0.0) << c.name;
   }
   EXPECT_EQ(ceilings.back().name, "copy_buffer");
+  // Bytes read + written by one run: twice the source for a copy, three times for the 1:2 expand.
+  EXPECT_EQ(ceilings[2].bytes_moved, 2u * (8u << 20));
+  EXPECT_EQ(ceilings[6].bytes_moved, 3u * (8u << 20));
+  EXPECT_EQ(ceilings.back().bytes_moved, 2u * (8u << 20));
+}
+
+// The bar of `subdiv bench`, one ceiling shader as a job of its own, to run beside the cases.
+TEST_F(GpuTest, OneCeilingShaderIsPreparedAsAJob) {
+  const ScopedEnv range("SUBDIV_MAX_STORAGE_RANGE", "1M");
+  const std::string name =
+      gpu().device()->texel_input ? "expand_shader_1to2_texel" : "expand_shader_1to2";
+  PreparedJob job = gpu().prepare_ceiling(name, (3u << 20) + 40);  // cut to whole 32 bytes
+  // The source and the two-times-larger destination.
+  EXPECT_EQ(job.device_bytes(), 3u * ((3u << 20) + 32));
+  for (int i = 0; i < 2; ++i) {
+    const RunTiming t = job.run();
+    EXPECT_GT(t.wall_ms, 0.0);
+    EXPECT_GT(t.gpu_ms, 0.0);  // lavapipe and the GPUs we know have timestamps
+  }
+  try {
+    gpu().prepare_ceiling("copy_shader_3_vec4_strided", 1u << 20);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "no ceiling shader is named 'copy_shader_3_vec4_strided' on this device");
+  }
 }
 
 }  // namespace

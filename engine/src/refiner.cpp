@@ -667,6 +667,15 @@ std::vector<DeviceCeiling> Refiner::measure_ceilings(std::uint64_t bytes, int ru
   return vk::measure_ceilings(*backend, bytes, runs);
 }
 
+PreparedJob Refiner::prepare_ceiling(const std::string& name, std::uint64_t bytes) {
+  vk::VulkanBackend* backend = impl_->vulkan();
+  if (!backend) throw InputError("ceilings are measured on the Vulkan backend only");
+  auto impl = std::make_unique<PreparedJob::Impl>();
+  impl->job = backend->prepare_ceiling(name, bytes);
+  impl->device_bytes = impl->job->device_bytes();  // no plan to take it from
+  return PreparedJob(std::move(impl));
+}
+
 JobSummary Refiner::summarize(const MaskScheme& scheme, const CurveBatch& curves,
                               const RefineOptions& options) {
   return impl_->summarize(scheme, curves, options);

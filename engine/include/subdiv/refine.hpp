@@ -154,6 +154,7 @@ struct DeviceCeiling {
   std::string access;   // of a shader: "vec4", "u64x2" (vec4s as 64-bit words), "dvec4"
   double gbps = 0;      // from the median wall time of the runs
   double gpu_gbps = 0;  // from the median timestamp interval (0 without timestamps)
+  std::uint64_t bytes_moved = 0;  // by one run
 };
 
 // Keeps a Vulkan device, its pipelines and its pipeline cache across jobs.
@@ -198,8 +199,12 @@ class Refiner {
   JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,
                        const RefineOptions& options = {});
   // Measures copy kernels and vkCmdCopyBuffer over a source of `bytes` (Vulkan backend only):
-  // the ceilings benchmarks compare kernels with. Each is the median of `runs` after a warm-up.
+  // the ceilings benchmarks compare kernels with. A warm-up run of each, then `runs` rounds of
+  // one run of each (a drift of the machine's speed affects all alike); each is the median.
   std::vector<DeviceCeiling> measure_ceilings(std::uint64_t bytes, int runs);
+  // One shader of those ceilings, by name, over a source of `bytes`, as a job of its own (no
+  // output to read): run beside other jobs, round by round, it is the bar at the same moment.
+  PreparedJob prepare_ceiling(const std::string& name, std::uint64_t bytes);
   // Timing of the last job run through refine() on the Vulkan backend.
   RunTiming last_timing() const;
 

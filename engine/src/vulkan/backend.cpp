@@ -8,6 +8,7 @@
 
 #include "kernel_params.h"
 #include "subdiv/error.hpp"
+#include "vulkan/ceilings.hpp"
 
 namespace subdiv::vk {
 
@@ -189,6 +190,30 @@ void store_input(void* target, const CurveBatch& input, const MaskPlan& plan) {
     store_slots(static_cast<double*>(target), input, plan);
   else
     store_slots(static_cast<float*>(target), input, plan);
+}
+
+std::uint64_t DeviceJob::device_bytes() const {
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < buffers_.set().count(); ++i) total += buffers_.set().size(i);
+  return total;
+}
+
+std::unique_ptr<DeviceJob> VulkanBackend::prepare_ceiling(const std::string& name,
+                                                          std::uint64_t bytes) {
+  for (const CeilingShader& shader : ceiling_shaders(device())) {
+    if (shader.name != name) continue;
+    bytes = bytes / 32 * 32;  // whole elements of every access, as the sweep's
+    const PlanLimits sweep = PlanLimits::from_device(device(), device().texel_input);
+    std::unique_ptr<DeviceJob> job(new DeviceJob(context_, sweep, nullptr));
+    StagedBuffers& buffers = job->buffers_;
+    const std::size_t src = buffers.add(bytes, false, false);
+    const std::size_t dst = buffers.add(bytes * shader.out_factor, false, false);
+    buffers.allocate();
+    if (void* p = buffers.host_pointer(src)) std::memset(p, 0x3c, bytes);
+    job->recorded_ = record_ceiling(*this, shader, buffers.set(), src, dst, bytes);
+    return job;
+  }
+  throw InputError("no ceiling shader is named '" + name + "' on this device");
 }
 
 std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan> shared_plan,

@@ -28,6 +28,8 @@ class DeviceJob {
   IndexedPieces indexed() const;
   void last_curves(CurveBatch& out) const;
   void last_pieces(PieceBatch& out) const;
+  // The bytes of its buffers (staging twins included).
+  std::uint64_t device_bytes() const;
 
  private:
   friend class VulkanBackend;
@@ -64,6 +66,8 @@ class VulkanBackend {
                                      bool all_levels);
   std::unique_ptr<DeviceJob> prepare(const IfsPlan& plan, const IfsScheme& scheme,
                                      const PieceBatch& input, bool all_levels);
+  // A ceiling shader (ceilings.hpp) by name, over a source of `bytes`, as a job of its own.
+  std::unique_ptr<DeviceJob> prepare_ceiling(const std::string& name, std::uint64_t bytes);
 
   const Context& context() const { return context_; }
   const DeviceInfo& device() const { return context_.info(); }

@@ -70,6 +70,7 @@ class BufferSet {
 
   VkBuffer buffer(std::size_t i) const { return entries_[i].buffer.get(); }
   VkDeviceSize size(std::size_t i) const { return entries_[i].bytes; }
+  std::size_t count() const { return entries_.size(); }
   // The mapped address of a host-visible buffer; nullptr otherwise.
   void* mapped(std::size_t i) const { return entries_[i].mapped; }
 

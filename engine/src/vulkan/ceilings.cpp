@@ -13,17 +13,27 @@ struct Median {
   double gpu_ms = 0;
 };
 
-Median median_of_runs(RecordedJob& job, int runs) {
-  job.submit();  // warm-up: first touch of the pages, caches
-  std::vector<double> wall, gpu;
-  for (int i = 0; i < runs; ++i) {
-    const ExecutionTiming t = job.submit();
-    wall.push_back(t.wall_ms);
-    gpu.push_back(t.gpu_ms);
-  }
-  std::sort(wall.begin(), wall.end());
-  std::sort(gpu.begin(), gpu.end());
-  return {wall[wall.size() / 2], gpu[gpu.size() / 2]};
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// A warm-up run of each job (first touch of the pages, caches), then `runs` rounds of one run
+// of each, so that a drift of the machine's speed during the sweep affects every job alike and
+// the best is the best of the same minutes.
+std::vector<Median> medians_of_rounds(const std::vector<RecordedJob*>& jobs, int runs) {
+  for (RecordedJob* job : jobs) job->submit();
+  std::vector<std::vector<double>> wall(jobs.size()), gpu(jobs.size());
+  for (int i = 0; i < runs; ++i)
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const ExecutionTiming t = jobs[k]->submit();
+      wall[k].push_back(t.wall_ms);
+      gpu[k].push_back(t.gpu_ms);
+    }
+  std::vector<Median> medians;
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    medians.push_back({median(wall[k]), median(gpu[k])});
+  return medians;
 }
 
 DeviceCeiling ceiling(const std::string& name, const std::string& access, std::uint64_t bytes_moved,
@@ -33,53 +43,13 @@ DeviceCeiling ceiling(const std::string& name, const std::string& access, std::u
   c.access = access;
   c.gbps = static_cast<double>(bytes_moved) / (m.wall_ms * 1e6);
   c.gpu_gbps = m.gpu_ms > 0 ? static_cast<double>(bytes_moved) / (m.gpu_ms * 1e6) : 0;
+  c.bytes_moved = bytes_moved;
   return c;
 }
 
 }  // namespace
 
-std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs) {
-  const Context& context = backend.context();
-  const DeviceInfo& info = context.info();
-  // Within the texel limits too: the texel-input copy shaders read through views.
-  const PlanLimits limits = PlanLimits::from_device(info, info.texel_input);
-  bytes = bytes / 32 * 32;  // whole elements of every access below
-  StagedBuffers buffers(context, limits.max_allocation);
-  const std::size_t src = buffers.add(bytes, false, false);  // contents do not matter
-  const std::size_t dst = buffers.add(2 * bytes, false, false);
-  buffers.allocate();
-  if (void* p = buffers.host_pointer(src)) std::memset(p, 0x3c, bytes);
-  const BufferSet& set = buffers.set();
-  std::vector<DeviceCeiling> results;
-
-  // One level of dispatches of kernel `k` over chunks of the source, in elements of `element`
-  // bytes, that respect the binding range and the group count; `out_factor` elements out per
-  // element in.
-  auto record = [&](const Kernel& k, std::uint64_t element, std::uint64_t per_invocation,
-                    std::uint64_t out_factor) {
-    const std::uint64_t elements = bytes / element;
-    const std::uint64_t by_range = limits.max_binding_bytes / (element * out_factor);
-    const std::uint64_t by_groups =
-        std::uint64_t{limits.max_groups} * k.local_size() * per_invocation;
-    const std::uint64_t chunk = std::max<std::uint64_t>(1, std::min(by_range, by_groups)) / 16 * 16;
-    Recording recording{{}, {{}}, {}};
-    std::uint32_t base = 0;
-    for (std::uint64_t first = 0; first < elements; first += chunk) {
-      const std::uint64_t count = std::min(chunk, elements - first);
-      Dispatch d;
-      d.bindings = {
-          bind_elements(set, src, first, count, element, element, &base),
-          bind_elements(set, dst, first * out_factor, count * out_factor, element, element, &base)};
-      const auto n = static_cast<std::uint32_t>(count);
-      d.push.resize(sizeof n);
-      std::memcpy(d.push.data(), &n, sizeof n);
-      d.groups = static_cast<std::uint32_t>((count + k.local_size() * per_invocation - 1) /
-                                            (k.local_size() * per_invocation));
-      recording.levels[0].push_back(std::move(d));
-    }
-    return RecordedJob(context, k, set, recording);
-  };
-
+std::vector<CeilingShader> ceiling_shaders(const DeviceInfo& info) {
   // The copy shaders move vec4s (the bar every kernel is held to), and where the device can,
   // vec4s as 64-bit words (what the float32 kernels do on CPU devices, words.glsl), vec4s read
   // as texels and written as 64-bit words (what they do where the device has the texel format),
@@ -97,34 +67,96 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
                              {"texel", "_f32t", 16, info.int64 && info.texel_input},
                              {"dvec4", "_f64", 32, info.float64},
                              {"dvec4_texel", "_f64t", 32, info.float64 && info.texel_input}};
+  std::vector<CeilingShader> shaders;
   for (const Access& a : accesses) {
     if (!a.available) continue;
     const std::string access = a.name;
     for (std::uint32_t per : {1u, 4u, 16u})
       for (std::uint32_t contiguous : {0u, 1u}) {
-        Specialization spec;
-        spec.set(1, per).set(2, contiguous);
-        const Kernel& k = backend.kernel(std::string("copy") + a.variant, 2, 4, spec);
-        RecordedJob job = record(k, a.element, per, 1);
-        results.push_back(ceiling("copy_shader_" + std::to_string(per) + "_" + access + "_" +
-                                      (contiguous ? "contiguous" : "strided"),
-                                  access, 2 * bytes, median_of_runs(job, runs)));
+        CeilingShader s;
+        s.name = "copy_shader_" + std::to_string(per) + "_" + access + "_" +
+                 (contiguous ? "contiguous" : "strided");
+        s.access = access;
+        s.kernel = std::string("copy") + a.variant;
+        s.constants.set(1, per).set(2, contiguous);
+        s.element = a.element;
+        s.per_invocation = per;
+        shaders.push_back(std::move(s));
       }
-    Specialization spec;
-    spec.set(1, 4u);
-    const Kernel& k = backend.kernel(std::string("expand") + a.variant, 2, 4, spec);
-    RecordedJob job = record(k, a.element, 4, 2);
-    results.push_back(
-        ceiling(access == "vec4" ? "expand_shader_1to2" : "expand_shader_1to2_" + access, access,
-                3 * bytes, median_of_runs(job, runs)));
+    CeilingShader s;
+    s.name = access == "vec4" ? "expand_shader_1to2" : "expand_shader_1to2_" + access;
+    s.access = access;
+    s.kernel = std::string("expand") + a.variant;
+    s.constants.set(1, 4u);
+    s.element = a.element;
+    s.per_invocation = 4;
+    s.out_factor = 2;
+    shaders.push_back(std::move(s));
   }
+  return shaders;
+}
+
+std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const CeilingShader& shader,
+                                            const BufferSet& buffers, std::size_t src,
+                                            std::size_t dst, std::uint64_t bytes) {
+  const Context& context = backend.context();
+  const DeviceInfo& info = context.info();
+  // Within the texel limits too: the texel-input shaders read through views.
+  const PlanLimits limits = PlanLimits::from_device(info, info.texel_input);
+  const Kernel& k = backend.kernel(shader.kernel, 2, 4, shader.constants);
+  const std::uint64_t element = shader.element;
+  const std::uint64_t elements = bytes / element;
+  const std::uint64_t by_range = limits.max_binding_bytes / (element * shader.out_factor);
+  const std::uint64_t by_groups =
+      std::uint64_t{limits.max_groups} * k.local_size() * shader.per_invocation;
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, std::min(by_range, by_groups)) / 16 * 16;
+  Recording recording{{}, {{}}, {}};
+  std::uint32_t base = 0;
+  for (std::uint64_t first = 0; first < elements; first += chunk) {
+    const std::uint64_t count = std::min(chunk, elements - first);
+    Dispatch d;
+    d.bindings = {bind_elements(buffers, src, first, count, element, element, &base),
+                  bind_elements(buffers, dst, first * shader.out_factor, count * shader.out_factor,
+                                element, element, &base)};
+    const auto n = static_cast<std::uint32_t>(count);
+    d.push.resize(sizeof n);
+    std::memcpy(d.push.data(), &n, sizeof n);
+    const std::uint64_t per_group = std::uint64_t{k.local_size()} * shader.per_invocation;
+    d.groups = static_cast<std::uint32_t>((count + per_group - 1) / per_group);
+    recording.levels[0].push_back(std::move(d));
+  }
+  return std::make_unique<RecordedJob>(context, k, buffers, recording);
+}
+
+std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs) {
+  const Context& context = backend.context();
+  const DeviceInfo& info = context.info();
+  const PlanLimits limits = PlanLimits::from_device(info, info.texel_input);
+  bytes = bytes / 32 * 32;  // whole elements of every access
+  StagedBuffers buffers(context, limits.max_allocation);
+  const std::size_t src = buffers.add(bytes, false, false);  // contents do not matter
+  const std::size_t dst = buffers.add(2 * bytes, false, false);
+  buffers.allocate();
+  if (void* p = buffers.host_pointer(src)) std::memset(p, 0x3c, bytes);
+  const std::vector<CeilingShader> shaders = ceiling_shaders(info);
+  std::vector<std::unique_ptr<RecordedJob>> jobs;
+  for (const CeilingShader& s : shaders)
+    jobs.push_back(record_ceiling(backend, s, buffers.set(), src, dst, bytes));
   {
     Recording recording{{Copy{src, dst, bytes}}, {}, {}};
     const Kernel& k = backend.kernel("copy_f32", 2, 4);  // the job records no dispatch
-    RecordedJob job(context, k, set, recording);
-    results.push_back(ceiling("copy_buffer", "", 2 * bytes, median_of_runs(job, runs)));
-    results.back().gpu_gbps = 0;  // the timestamps bracket the levels, not the copy
+    jobs.push_back(std::make_unique<RecordedJob>(context, k, buffers.set(), recording));
   }
+  std::vector<RecordedJob*> order;
+  for (const std::unique_ptr<RecordedJob>& job : jobs) order.push_back(job.get());
+  const std::vector<Median> medians = medians_of_rounds(order, runs);
+
+  std::vector<DeviceCeiling> results;
+  for (std::size_t k = 0; k < shaders.size(); ++k)
+    results.push_back(
+        ceiling(shaders[k].name, shaders[k].access, shaders[k].moved(bytes), medians[k]));
+  results.push_back(ceiling("copy_buffer", "", 2 * bytes, medians.back()));
+  results.back().gpu_gbps = 0;  // the timestamps bracket the levels, not the copy
   return results;
 }
 

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "subdiv/refine.hpp"
@@ -11,6 +13,31 @@
 
 namespace subdiv::vk {
 
+// One copy or expand shader of the sweep: its name in the results, and how it is run.
+struct CeilingShader {
+  std::string name;    // "copy_shader_4_texel_strided", "expand_shader_1to2_texel", ...
+  std::string access;  // "vec4", "u64x2", "texel", "dvec4", "dvec4_texel"
+  std::string kernel;  // embedded kernel
+  Specialization constants;
+  std::uint64_t element = 16;                              // bytes of one element read
+  std::uint32_t per_invocation = 1;                        // elements one invocation reads
+  std::uint32_t out_factor = 1;                            // elements written per element read
+  std::uint64_t moved(std::uint64_t source_bytes) const {  // bytes read + written
+    return source_bytes * (1 + out_factor);
+  }
+};
+
+// The shaders of the sweep on this device, in the order they are measured.
+std::vector<CeilingShader> ceiling_shaders(const DeviceInfo& info);
+
+// Records one level of `shader` over a source of `bytes` in buffer `src` of `buffers`, written
+// to `dst` (out_factor times as large), in dispatches within the binding range and group count.
+std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const CeilingShader& shader,
+                                            const BufferSet& buffers, std::size_t src,
+                                            std::size_t dst, std::uint64_t bytes);
+
+// Every shader of the sweep and vkCmdCopyBuffer, over a source of `bytes`: a warm-up run of
+// each, then `runs` rounds of one run of each; each result from the median of its runs.
 std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs);
 
 }  // namespace subdiv::vk
