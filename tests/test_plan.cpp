@@ -28,6 +28,16 @@ PlanLimits small_limits(std::uint64_t binding, std::uint32_t groups) {
 // first that way.
 void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   const std::uint64_t point_bytes = plan.dim * plan.scalar_bytes;
+  // Level 0's slots, as the upload fills them (data, ghosts, zeros), do not overlap.
+  const MaskLevelPlan& input = plan.levels[0];
+  std::int64_t slot_end = 0;
+  for (std::size_t c = 0; c < plan.closed.size(); ++c) {
+    const bool closed = plan.closed[c] != 0;
+    const std::int64_t begin = input.starts[c] - input_room_before(plan.window, closed);
+    EXPECT_GE(begin, slot_end) << "curve " << c;
+    slot_end = input.starts[c] + input.count(c) + input_room_after(plan.window, closed);
+  }
+  EXPECT_LE(slot_end, static_cast<std::int64_t>(input.device_points));
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
     if (!lp.stored) continue;
@@ -36,7 +46,8 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
     const auto in_points =
         static_cast<std::int64_t>(plan.levels[static_cast<std::size_t>(lp.from)].device_points);
     std::uint64_t next = 0;
-    std::size_t curve = 0, misplaced = 0;
+    std::size_t curve = 0, misplaced = 0, overlapping = 0;
+    std::int64_t written_end = 0;  // blocks, in order, never write over one another
     for (const MaskChunk& c : lp.chunks) {
       EXPECT_EQ(c.block_first, next) << "level " << l;
       next += c.block_count;
@@ -52,6 +63,8 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
         const MaskBlockGeometry g = mask_block_geometry(plan, static_cast<int>(l), curve);
         const std::uint32_t q = b - lp.blocks[curve];
         const std::int64_t w = g.window(q), o = g.output(q);
+        if (o < written_end) ++overlapping;
+        written_end = o + B;
         const bool inside = w >= in_first && w + step.load <= in_end &&
                             w + step.load <= in_points && o >= out_first && o + B <= out_end &&
                             o + B <= static_cast<std::int64_t>(lp.device_points);
@@ -62,6 +75,7 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
     }
     EXPECT_EQ(next, lp.blocks.back()) << "level " << l;
     EXPECT_EQ(misplaced, 0u) << "level " << l;
+    EXPECT_EQ(overlapping, 0u) << "level " << l;
   }
 }
 
@@ -96,15 +110,30 @@ TEST(MaskPlan, SizesFollowTheConventions) {
   EXPECT_EQ(plan.levels[2].count(0), 2u * 7 - 3);
   EXPECT_EQ(plan.levels[2].count(1), 16u);
   EXPECT_EQ(plan.levels[2].offsets.back(), 11u + 16u);
-  // Curves lie in slots with ghosts, at starts that keep vec4s aligned.
-  for (const MaskLevelPlan& lp : plan.levels) {
-    EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(plan.window.lead_in));
-    EXPECT_GE(lp.starts[1], lp.starts[0] + lp.count(0) + SUBDIV_MASK_BLOCK +
-                                static_cast<std::uint32_t>(plan.window.ghost_before));
-    EXPECT_EQ(lp.starts[1] % static_cast<std::uint32_t>(plan.window.alignment), 0u);
+  // Curves lie in slots with ghosts, at starts that keep vec4s aligned. Levels made by a step
+  // leave room for the overhang of the open curve's last block; level 0, only read, for its
+  // windows' reach alone.
+  const MaskWindow& w = plan.window;
+  for (std::size_t l = 0; l < plan.levels.size(); ++l) {
+    const MaskLevelPlan& lp = plan.levels[l];
+    EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(w.lead_in));
+    const int room_after = l == 0 ? w.read_after : SUBDIV_MASK_BLOCK;
+    EXPECT_GE(lp.starts[1], lp.starts[0] + lp.count(0) + room_after + w.ghost_before) << l;
+    EXPECT_EQ(lp.starts[1] % static_cast<std::uint32_t>(w.alignment), 0u);
   }
+  int longest_window = 0;
+  for (const MaskStep& step : plan.steps) longest_window = std::max(longest_window, step.load);
+  EXPECT_EQ(w.read_after, longest_window);
+  EXPECT_LT(w.read_after, SUBDIV_MASK_BLOCK);
+  EXPECT_EQ(input_room_before(w, false), w.lead_in);
+  EXPECT_EQ(input_room_after(w, false), w.read_after);
+  EXPECT_EQ(input_room_before(w, true), w.ghost_before);
+  EXPECT_EQ(input_room_after(w, true), w.ghost_after + w.block);
   expect_chunks_cover(plan, PlanLimits{});
   EXPECT_EQ(plan.levels[1].chunks.size(), 1u);  // everything in one dispatch when it fits
+  // No level but the input: its slots keep the room the upload fills.
+  expect_chunks_cover(plan_mask(MaskScheme::bspline(3), batch, 0, Precision::F32, PlanLimits{}),
+                      PlanLimits{});
 }
 
 TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
@@ -181,7 +210,8 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
             EXPECT_GE(plan.window.ghost_before, 2 * step.pre);
           } else {
             EXPECT_GE(shift - base, 0);  // early outputs, into the slack before the data
-            EXPECT_LE(shift - base, plan.window.open_before);
+            EXPECT_LT(shift - base, step.arity * a);  // within the room open_curve_room keeps
+            EXPECT_LE(shift - base, open_curve_room(plan.window, &step, false).before);
           }
         }
       }

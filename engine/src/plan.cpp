@@ -240,9 +240,32 @@ MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim) {
   // the first window starts aligned (m0/a a multiple of A).
   w.ghost_before = round_up_to(2 * pre, arity * A);
   w.ghost_after = w.block;
-  w.open_before = std::max(8, arity * A);  // an open curve's first block starts < arity*A early
   w.lead_in = round_up_to(A + pre, 8);
+  int load = 0;
+  for (const MaskStep& step : steps) load = std::max(load, step.load);
+  w.read_after = load;
   return w;
+}
+
+SlotRoom open_curve_room(const MaskWindow& w, const MaskStep* maker, bool read) {
+  SlotRoom room;
+  if (maker) {
+    room.before = std::max(8, maker->arity * w.alignment);
+    room.after = maker->block;
+  }
+  if (read) {
+    room.before = std::max(room.before, w.lead_in);
+    room.after = std::max(room.after, w.read_after);
+  }
+  return room;
+}
+
+int input_room_before(const MaskWindow& w, bool closed) {
+  return closed ? w.ghost_before : open_curve_room(w, nullptr, true).before;
+}
+
+int input_room_after(const MaskWindow& w, bool closed) {
+  return closed ? w.ghost_after + w.block : open_curve_room(w, nullptr, true).after;
 }
 
 bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels) {
@@ -366,15 +389,26 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
       }
       lp.starts.resize(curves, 0);
       std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
+      // An open curve's room depends on the level (open_curve_room): level 0 is only read,
+      // and only the last level takes the room of the widest step. So batches of short curves
+      // lie denser in every level but the last.
+      // Level 0 keeps the input's room even when no step reads it (levels = 0): the upload
+      // fills that room (input_room_*).
+      const bool written = level > 0;
+      const SlotRoom open =
+          open_curve_room(w, written ? &step : nullptr, level < levels || !written);
       for (std::size_t c = 0; c < curves; ++c) {
         // The slot (see MaskWindow): room before, the data, room after.
         const auto n = static_cast<std::uint64_t>(sizes[c]);
         const bool closed = batch.closed[c] != 0;
-        const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : w.open_before);
-        const auto after = static_cast<std::uint64_t>((closed ? w.ghost_after : 0) + w.block);
-        // The curve's first block (`lead` points before its data) starts on a line.
+        const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : open.before);
+        const auto after =
+            static_cast<std::uint64_t>(closed ? w.ghost_after + w.block : open.after);
+        // The curve's first block (`lead` points before its data) starts on a line; in level
+        // 0, which no block writes, an open curve's data starts on a whole vec4.
         const auto lead = static_cast<std::uint64_t>(closed ? w.ghost_before : early);
-        const std::uint64_t data = round_up(device + before - lead, line) + lead;
+        const std::uint64_t data =
+            round_up(device + before - lead, written || closed ? line : align) + lead;
         lp.starts[c] = static_cast<std::uint32_t>(data);
         device = data + n + after;
         if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)

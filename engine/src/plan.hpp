@@ -62,9 +62,11 @@ MaskStep mask_step(const MaskScheme& scheme, int levels, int dim);
 // - a closed curve's slot holds ghost points, its wrapped points: `ghost_before` before its
 //   data and `ghost_after` plus a block after, which the kernel computes as more outputs of
 //   the periodic curve (its blocks make m = -ghost_before .. O + ghost_after - 1);
-// - an open curve's slot has `open_before` points of slack before its data (its first block
-//   starts up to A*alignment - 1 outputs early) and a block after (its last block's overhang).
-// "A block" is the longest of the job's steps' blocks, so that every step finds room.
+// - an open curve's slot has room before its data for its first block's early outputs and
+//   after it for its last block's overhang, both of the step that makes the level, and for
+//   the windows of the steps that read the level (open_curve_room).
+// A closed curve's "block" is the longest of the job's steps' blocks, so that every step finds
+// room.
 // Windows never read outside their curve's slot except an open curve's, which may read a few
 // points of the slot before (values no valid output uses); the buffer starts with `lead_in`
 // points of slack for the first curve. Closed curves' data starts vec4-aligned, open curves'
@@ -74,10 +76,22 @@ struct MaskWindow {
   int block = SUBDIV_MASK_BLOCK;  // the longest block of the job's steps
   int ghost_before = 0;  // 2 max(pre), a multiple of A*alignment: the next window's reach back
   int ghost_after = 0;   // block: what the next level's last window reads past the curve
-  int open_before = 16;  // >= A*alignment - 1: an open curve's first block's early outputs
   int lead_in = 16;      // >= alignment + max(pre): an open first curve's first window
+  int read_after = 8;    // max(load): how far an open curve's last window reads past its data
 };
 MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim);
+// The room an open curve's slot keeps around its data in a level made by `maker` (null for
+// level 0) and read by a later step when `read`: before it, the maker's early outputs (fewer
+// than its arity * alignment) and the windows' reach back (lead_in); after it, the maker's
+// last block's overhang (a block) and the windows' reach past the data (read_after).
+struct SlotRoom {
+  int before = 0, after = 0;
+};
+SlotRoom open_curve_room(const MaskWindow& w, const MaskStep* maker, bool read);
+// The room level 0 (the input, only ever read) keeps before and after a curve's data: a closed
+// curve's ghosts and the overhang of its last blocks, an open curve's windows' reach.
+int input_room_before(const MaskWindow& w, bool closed);
+int input_room_after(const MaskWindow& w, bool closed);
 
 // One dispatch of a mask level: a run of output blocks. Positions index the level buffers.
 struct MaskChunk {

@@ -170,8 +170,8 @@ void store_slots(T* device, const CurveBatch& input, const MaskPlan& plan) {
   for (std::size_t c = 0; c < input.curve_count(); ++c) {
     const auto n = static_cast<std::int64_t>(input.curve_size(c));
     const bool closed = input.closed[c] != 0;
-    const std::int64_t before = closed ? w.ghost_before : w.open_before;
-    const std::int64_t after = (closed ? w.ghost_after : 0) + w.block;
+    const std::int64_t before = input_room_before(w, closed);
+    const std::int64_t after = input_room_after(w, closed);
     const double* curve = input.coords.data() + input.offsets[c] * dim;
     T* slot = device + level.starts[c] * dim;
     for (std::int64_t i = -before; i < n + after; ++i) {
