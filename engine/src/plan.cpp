@@ -390,10 +390,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
       lp.starts.resize(curves, 0);
       std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
       // An open curve's room depends on the level (open_curve_room): level 0 is only read,
-      // and only the last level takes the room of the widest step. So batches of short curves
-      // lie denser in every level but the last.
-      // Level 0 keeps the input's room even when no step reads it (levels = 0): the upload
-      // fills that room (input_room_*).
+      // and only the last level takes the room of the widest step, so batches of short curves
+      // lie denser in every level but the last. Level 0 keeps the input's room even when no
+      // step reads it (levels = 0), since the upload fills that room (input_room_*).
       const bool written = level > 0;
       const SlotRoom open =
           open_curve_room(w, written ? &step : nullptr, level < levels || !written);
