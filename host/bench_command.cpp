@@ -1050,9 +1050,13 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
                ceilings.best_by_gpu ? "GPU" : "wall", ceilings.best_vec4.name.c_str(),
                ceilings.best_vec4.gbps);
 
-  // The bar, held for the whole run: it takes turns with every family's runs (run_cases).
+  // The bar, held for the whole run: it takes turns with every family's runs (run_cases). Only
+  // mask and IFS cases have a ratio to it.
   std::optional<PreparedJob> bar;
-  if (!ceilings.best.name.empty())
+  const bool any_ratio = std::any_of(cases.begin(), cases.end(), [](const BenchCase* c) {
+    return c->kind == CaseKind::Mask || c->kind == CaseKind::Ifs;
+  });
+  if (any_ratio && !ceilings.best.name.empty())
     bar.emplace(refiner.prepare_ceiling(ceilings.best.name, ceilings.bytes));
 
   int name_width = 4;

@@ -202,15 +202,9 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare_ceiling(const std::string& nam
                                                           std::uint64_t bytes) {
   for (const CeilingShader& shader : ceiling_shaders(device())) {
     if (shader.name != name) continue;
-    bytes = bytes / 32 * 32;  // whole elements of every access, as the sweep's
-    const PlanLimits sweep = PlanLimits::from_device(device(), device().texel_input);
-    std::unique_ptr<DeviceJob> job(new DeviceJob(context_, sweep, nullptr));
-    StagedBuffers& buffers = job->buffers_;
-    const std::size_t src = buffers.add(bytes, false, false);
-    const std::size_t dst = buffers.add(bytes * shader.out_factor, false, false);
-    buffers.allocate();
-    if (void* p = buffers.host_pointer(src)) std::memset(p, 0x3c, bytes);
-    job->recorded_ = record_ceiling(*this, shader, buffers.set(), src, dst, bytes);
+    std::unique_ptr<DeviceJob> job(new DeviceJob(context_, ceiling_limits(device()), nullptr));
+    const CeilingBuffers b = add_ceiling_buffers(job->buffers_, bytes, shader.out_factor);
+    job->recorded_ = record_ceiling(*this, shader, job->buffers_.set(), b.src, b.dst, b.bytes);
     return job;
   }
   throw InputError("no ceiling shader is named '" + name + "' on this device");

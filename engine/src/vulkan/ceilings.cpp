@@ -49,6 +49,21 @@ DeviceCeiling ceiling(const std::string& name, const std::string& access, std::u
 
 }  // namespace
 
+PlanLimits ceiling_limits(const DeviceInfo& info) {
+  return PlanLimits::from_device(info, info.texel_input);
+}
+
+CeilingBuffers add_ceiling_buffers(StagedBuffers& buffers, std::uint64_t bytes,
+                                   std::uint32_t dst_factor) {
+  CeilingBuffers b;
+  b.bytes = bytes / 32 * 32;
+  b.src = buffers.add(b.bytes, false, false);  // contents do not matter, but are defined
+  b.dst = buffers.add(b.bytes * dst_factor, false, false);
+  buffers.allocate();
+  if (void* p = buffers.host_pointer(b.src)) std::memset(p, 0x3c, b.bytes);
+  return b;
+}
+
 std::vector<CeilingShader> ceiling_shaders(const DeviceInfo& info) {
   // The copy shaders move vec4s (the bar every kernel is held to), and where the device can,
   // vec4s as 64-bit words (what the float32 kernels do on CPU devices, words.glsl), vec4s read
@@ -101,8 +116,7 @@ std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const Ceilin
                                             std::size_t dst, std::uint64_t bytes) {
   const Context& context = backend.context();
   const DeviceInfo& info = context.info();
-  // Within the texel limits too: the texel-input shaders read through views.
-  const PlanLimits limits = PlanLimits::from_device(info, info.texel_input);
+  const PlanLimits limits = ceiling_limits(info);
   const Kernel& k = backend.kernel(shader.kernel, 2, 4, shader.constants);
   const std::uint64_t element = shader.element;
   const std::uint64_t elements = bytes / element;
@@ -131,19 +145,15 @@ std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const Ceilin
 std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs) {
   const Context& context = backend.context();
   const DeviceInfo& info = context.info();
-  const PlanLimits limits = PlanLimits::from_device(info, info.texel_input);
-  bytes = bytes / 32 * 32;  // whole elements of every access
-  StagedBuffers buffers(context, limits.max_allocation);
-  const std::size_t src = buffers.add(bytes, false, false);  // contents do not matter
-  const std::size_t dst = buffers.add(2 * bytes, false, false);
-  buffers.allocate();
-  if (void* p = buffers.host_pointer(src)) std::memset(p, 0x3c, bytes);
+  StagedBuffers buffers(context, ceiling_limits(info).max_allocation);
+  // Twice the source: room for the expand shaders' output.
+  const CeilingBuffers b = add_ceiling_buffers(buffers, bytes, 2);
   const std::vector<CeilingShader> shaders = ceiling_shaders(info);
   std::vector<std::unique_ptr<RecordedJob>> jobs;
   for (const CeilingShader& s : shaders)
-    jobs.push_back(record_ceiling(backend, s, buffers.set(), src, dst, bytes));
+    jobs.push_back(record_ceiling(backend, s, buffers.set(), b.src, b.dst, b.bytes));
   {
-    Recording recording{{Copy{src, dst, bytes}}, {}, {}};
+    Recording recording{{Copy{b.src, b.dst, b.bytes}}, {}, {}};
     const Kernel& k = backend.kernel("copy_f32", 2, 4);  // the job records no dispatch
     jobs.push_back(std::make_unique<RecordedJob>(context, k, buffers.set(), recording));
   }
@@ -154,8 +164,8 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
   std::vector<DeviceCeiling> results;
   for (std::size_t k = 0; k < shaders.size(); ++k)
     results.push_back(
-        ceiling(shaders[k].name, shaders[k].access, shaders[k].moved(bytes), medians[k]));
-  results.push_back(ceiling("copy_buffer", "", 2 * bytes, medians.back()));
+        ceiling(shaders[k].name, shaders[k].access, shaders[k].moved(b.bytes), medians[k]));
+  results.push_back(ceiling("copy_buffer", "", 2 * b.bytes, medians.back()));
   results.back().gpu_gbps = 0;  // the timestamps bracket the levels, not the copy
   return results;
 }

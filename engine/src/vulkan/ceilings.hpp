@@ -27,6 +27,19 @@ struct CeilingShader {
   }
 };
 
+// The limits ceiling jobs are recorded within: the device's, the texel limits included (the
+// texel-input shaders read through views).
+PlanLimits ceiling_limits(const DeviceInfo& info);
+
+// A source of `bytes` (cut to whole 32-byte elements, of every access) and a destination
+// `dst_factor` times as large, added to `buffers` and allocated, the source filled.
+struct CeilingBuffers {
+  std::size_t src = 0, dst = 0;
+  std::uint64_t bytes = 0;  // of the source
+};
+CeilingBuffers add_ceiling_buffers(StagedBuffers& buffers, std::uint64_t bytes,
+                                   std::uint32_t dst_factor);
+
 // The shaders of the sweep on this device, in the order they are measured.
 std::vector<CeilingShader> ceiling_shaders(const DeviceInfo& info);
 
