@@ -4,9 +4,10 @@
 // block of BLOCK consecutive outputs m0 .. m0+BLOCK-1 (m0 a multiple of A) of one curve from the
 // window of input points m0/A - PRE .. m0/A - PRE + LOAD - 1: s_{m-An} for output m0 + k and
 // window point j has index A*PRE + k - A*j, the same for every block. The level layout
-// (engine/src/plan.hpp) puts ghost points around every curve, the wrapped points of closed
-// curves among them, so no block needs a bounds check, a modulo or a partial store, and every
-// window and block is whole, aligned vec4s.
+// (engine/src/plan.hpp, MaskWindow) gives closed curves ghost points, their wrapped points,
+// and lets windows read into the neighbouring curves' slots where only outputs outside the
+// result use the values, so no block needs a bounds check, a modulo or a partial store, and
+// every window and block is whole, aligned vec4s.
 //
 // Why this shape: llvmpipe runs both sides of a branch under lane masks, and the number of
 // per-lane memory operations limits it more than bytes; so the kernel has no data-dependent

@@ -7,6 +7,7 @@
 #include "kernel_params.h"
 #include "plan.hpp"
 #include "subdiv/error.hpp"
+#include "subdiv/reference.hpp"
 #include "test_support.hpp"
 
 namespace subdiv::test {
@@ -28,7 +29,7 @@ PlanLimits small_limits(std::uint64_t binding, std::uint32_t groups) {
 // first that way.
 void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   const std::uint64_t point_bytes = plan.dim * plan.scalar_bytes;
-  // Level 0's slots, as the upload fills them (data, ghosts, zeros), do not overlap.
+  // Level 0's slots, as the upload fills them (data, a closed curve's ghosts), do not overlap.
   const MaskLevelPlan& input = plan.levels[0];
   std::int64_t slot_end = 0;
   for (std::size_t c = 0; c < plan.closed.size(); ++c) {
@@ -79,6 +80,74 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
   }
 }
 
+// The plan carried out on the CPU as the kernel does it (every block of every stored level:
+// b[o + k] = sum over the window's points j of c[A*pre + k - A*j] a[w + j]), in double
+// precision, with every position a slot does not hold poisoned with NaN: in level 0 all but
+// the data and a closed curve's ghosts (what the upload writes), and in each later level, once
+// made, all but each curve's outputs and a closed curve's ghosts. So a result that depends on
+// anything but its own curve's data (a neighbour's slot, early outputs, overhang, slack) comes
+// out NaN. Returns the last level's result, curve after curve.
+std::vector<double> carry_out_poisoned(const MaskPlan& plan, const CurveBatch& batch) {
+  const auto dim = static_cast<std::size_t>(plan.dim);
+  const double poison = std::nan("");
+  const MaskWindow& w = plan.window;
+  // Keeps, in `level`, each curve's points -before .. count + after - 1 (before/after: the
+  // closed curves' ghosts) and poisons the rest.
+  auto poison_all_but_slots = [&](std::vector<double>& level, const MaskLevelPlan& lp) {
+    std::vector<double> kept(level.size(), poison);
+    for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+      const bool closed = batch.closed[c] != 0;
+      const std::int64_t first = lp.starts[c] - (closed ? w.ghost_before : 0);
+      const std::int64_t end = lp.starts[c] + lp.count(c) + (closed ? w.ghost_after : 0);
+      for (std::int64_t i = first * plan.dim; i < end * plan.dim; ++i)
+        kept[static_cast<std::size_t>(i)] = level[static_cast<std::size_t>(i)];
+    }
+    level = std::move(kept);
+  };
+  std::vector<std::vector<double>> levels(plan.levels.size());
+  levels[0].assign(plan.levels[0].device_points * dim, poison);
+  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+    const auto n = static_cast<std::int64_t>(batch.curve_size(c));
+    const bool closed = batch.closed[c] != 0;
+    for (std::int64_t i = closed ? -w.ghost_before : 0; i < n + (closed ? w.ghost_after : 0); ++i)
+      for (std::size_t d = 0; d < dim; ++d)
+        levels[0][(plan.levels[0].starts[c] + i) * static_cast<std::int64_t>(dim) + d] =
+            batch.coords[(batch.offsets[c] + static_cast<std::size_t>((i % n + n) % n)) * dim + d];
+  }
+  std::size_t last = 0;
+  for (std::size_t l = 1; l < plan.levels.size(); ++l) {
+    const MaskLevelPlan& lp = plan.levels[l];
+    if (!lp.stored) continue;
+    const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
+    const std::vector<double>& in = levels[static_cast<std::size_t>(lp.from)];
+    std::vector<double>& out = levels[l];
+    out.assign(lp.device_points * dim, poison);
+    for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+      const MaskBlockGeometry g = mask_block_geometry(plan, static_cast<int>(l), c);
+      for (std::uint32_t q = 0; q < lp.blocks[c + 1] - lp.blocks[c]; ++q)
+        for (int k = 0; k < step.block; ++k)
+          for (std::size_t d = 0; d < dim; ++d) {
+            double sum = 0;
+            for (int j = 0; j < step.load; ++j) {
+              const int e = step.arity * step.pre + k - step.arity * j;
+              if (e >= 0 && e < step.support())
+                sum += step.mask[static_cast<std::size_t>(e)] *
+                       in.at(static_cast<std::size_t>(g.window(q) + j) * dim + d);
+            }
+            out.at(static_cast<std::size_t>(g.output(q) + k) * dim + d) = sum;
+          }
+    }
+    poison_all_but_slots(out, lp);
+    last = l;
+  }
+  std::vector<double> result;
+  const MaskLevelPlan& lp = plan.levels[last];
+  for (std::size_t c = 0; c < batch.curve_count(); ++c)
+    result.insert(result.end(), levels[last].begin() + lp.starts[c] * dim,
+                  levels[last].begin() + (lp.starts[c] + lp.count(c)) * dim);
+  return result;
+}
+
 TEST(PlanLimits, TexelInputAddsTheTexelLimits) {
   DeviceInfo device;
   device.max_storage_buffer_range = 128u << 20;
@@ -110,28 +179,37 @@ TEST(MaskPlan, SizesFollowTheConventions) {
   EXPECT_EQ(plan.levels[2].count(0), 2u * 7 - 3);
   EXPECT_EQ(plan.levels[2].count(1), 16u);
   EXPECT_EQ(plan.levels[2].offsets.back(), 11u + 16u);
-  // Curves lie in slots with ghosts, at starts that keep vec4s aligned. Levels made by a step
-  // leave room for the overhang of the open curve's last block; level 0, only read, for its
-  // windows' reach alone.
+  // Curves lie in slots back to back, at starts that keep vec4s aligned: in level 0 the open
+  // curve's data, then the closed curve's ghosts and data; in the levels made by a step, each
+  // curve's blocks (the open curve's first block starts `lead` outputs before its output 0).
+  // The buffer keeps slack before the first curve and after the last.
   const MaskWindow& w = plan.window;
   for (std::size_t l = 0; l < plan.levels.size(); ++l) {
     const MaskLevelPlan& lp = plan.levels[l];
     EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(w.lead_in));
-    const int room_after = l == 0 ? w.read_after : SUBDIV_MASK_BLOCK;
-    EXPECT_GE(lp.starts[1], lp.starts[0] + lp.count(0) + room_after + w.ghost_before) << l;
+    const std::uint32_t open_slot =
+        l == 0 ? lp.count(0) : (lp.blocks[1] - lp.blocks[0]) * SUBDIV_MASK_BLOCK;
+    const auto open_lead =
+        l == 0 ? 0u : static_cast<std::uint32_t>(plan.steps[0].shrink() - lp.block_base[0]);
+    const auto a = static_cast<std::uint32_t>(w.alignment);  // the closed slot starts aligned
+    const std::uint32_t open_end = lp.starts[0] - open_lead + open_slot;
+    EXPECT_EQ(lp.starts[1], (open_end + a - 1) / a * a + w.ghost_before) << l;
     EXPECT_EQ(lp.starts[1] % static_cast<std::uint32_t>(w.alignment), 0u);
+    EXPECT_GE(lp.device_points, lp.starts[1] + lp.count(1) + w.ghost_after + w.read_after);
   }
+  EXPECT_EQ(plan.levels[1].blocks[1], 1u);  // 7 outputs and the early ones: one block
+  EXPECT_EQ(plan.levels[2].blocks[1], 1u);  // 11 and the early ones
   int longest_window = 0;
   for (const MaskStep& step : plan.steps) longest_window = std::max(longest_window, step.load);
   EXPECT_EQ(w.read_after, longest_window);
   EXPECT_LT(w.read_after, SUBDIV_MASK_BLOCK);
-  EXPECT_EQ(input_room_before(w, false), w.lead_in);
-  EXPECT_EQ(input_room_after(w, false), w.read_after);
+  EXPECT_EQ(input_room_before(w, false), 0);
+  EXPECT_EQ(input_room_after(w, false), 0);
   EXPECT_EQ(input_room_before(w, true), w.ghost_before);
-  EXPECT_EQ(input_room_after(w, true), w.ghost_after + w.block);
+  EXPECT_EQ(input_room_after(w, true), w.ghost_after);
   expect_chunks_cover(plan, PlanLimits{});
   EXPECT_EQ(plan.levels[1].chunks.size(), 1u);  // everything in one dispatch when it fits
-  // No level but the input: its slots keep the room the upload fills.
+  // No level but the input.
   expect_chunks_cover(plan_mask(MaskScheme::bspline(3), batch, 0, Precision::F32, PlanLimits{}),
                       PlanLimits{});
 }
@@ -152,6 +230,31 @@ TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
       EXPECT_GT(plan.levels[4].chunks.size(), 10u);
     }
   }
+}
+
+// The slots lie back to back, and windows read into their neighbours' slots (MaskWindow): the
+// result must still depend on each curve's own data alone. Mixed batches of short and long,
+// open and closed curves, one level at a time and fused, carried out with everything else
+// poisoned (carry_out_poisoned), agree with the CPU reference.
+TEST(MaskPlan, EachResultDependsOnItsOwnCurveAlone) {
+  const std::uint64_t seed = fresh_seed();
+  SCOPED_TRACE(seed_note(seed));
+  std::mt19937_64 rng(seed);
+  for (const MaskScheme& scheme :
+       {MaskScheme::bspline(1), MaskScheme::bspline(2), MaskScheme::bspline(3),
+        MaskScheme::bspline(5), MaskScheme::four_point()})
+    for (int dim : {1, 2, 3, 4})
+      for (bool fuse : {false, true}) {
+        SCOPED_TRACE(scheme.name + ", dim " + std::to_string(dim) + (fuse ? ", fused" : ""));
+        const CurveBatch batch = random_curves(rng, dim, 12, scheme.support() - 1, 40, 0.5);
+        const int levels = 5;
+        const MaskPlan plan = plan_mask(scheme, batch, levels, Precision::F64, PlanLimits{}, fuse);
+        const std::vector<double> got = carry_out_poisoned(plan, batch);
+        const CurveBatch want = reference::refine_curves(scheme, batch, levels).back();
+        // The same sums in another order (fused masks, summed level by level in the
+        // reference): a few ulps of the coordinates, which stay within |x| <= 1 here.
+        EXPECT_LE(max_abs_diff(got, want.coords), 1e-12);
+      }
 }
 
 // Fused groups counted from the last level. With G levels per group, L = 9 makes level r = 9 mod
@@ -210,8 +313,7 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
             EXPECT_GE(plan.window.ghost_before, 2 * step.pre);
           } else {
             EXPECT_GE(shift - base, 0);  // early outputs, into the slack before the data
-            EXPECT_LT(shift - base, step.arity * a);  // within the room open_curve_room keeps
-            EXPECT_LE(shift - base, open_curve_room(plan.window, &step, false).before);
+            EXPECT_LT(shift - base, step.arity * a);
           }
         }
       }

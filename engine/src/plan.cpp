@@ -247,26 +247,9 @@ MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim) {
   return w;
 }
 
-SlotRoom open_curve_room(const MaskWindow& w, const MaskStep* maker, bool read) {
-  SlotRoom room;
-  if (maker) {
-    room.before = std::max(8, maker->arity * w.alignment);
-    room.after = maker->block;
-  }
-  if (read) {
-    room.before = std::max(room.before, w.lead_in);
-    room.after = std::max(room.after, w.read_after);
-  }
-  return room;
-}
+int input_room_before(const MaskWindow& w, bool closed) { return closed ? w.ghost_before : 0; }
 
-int input_room_before(const MaskWindow& w, bool closed) {
-  return closed ? w.ghost_before : open_curve_room(w, nullptr, true).before;
-}
-
-int input_room_after(const MaskWindow& w, bool closed) {
-  return closed ? w.ghost_after + w.block : open_curve_room(w, nullptr, true).after;
-}
+int input_room_after(const MaskWindow& w, bool closed) { return closed ? w.ghost_after : 0; }
 
 bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels) {
   std::uint64_t from = 1u << 18;
@@ -387,47 +370,45 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
           lp.block_base[c] =
               static_cast<std::int32_t>(batch.closed[c] ? -w.ghost_before : step.shrink() - early);
       }
-      lp.starts.resize(curves, 0);
-      std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
-      // An open curve's room depends on the level (open_curve_room): level 0 is only read,
-      // and only the last level takes the room of the widest step, so batches of short curves
-      // lie denser in every level but the last. Level 0 keeps the input's room even when no
-      // step reads it (levels = 0), since the upload fills that room (input_room_*).
+      // The slots, back to back (see MaskWindow): in level 0 the data, with a closed curve's
+      // ghosts around it, on whole vec4s; in a level made by a step, the curve's blocks, the
+      // first of them on a line (its early outputs or ghosts before the data). No room between
+      // slots is left: the windows' reach past a curve's slot falls into its neighbours' (or the
+      // slack at the buffer's ends), which only outputs outside the result read. Gaps between
+      // slots made a batch of 16-point curves 1.3x slower on llvmpipe (BENCHMARKS.md, entry 38).
       const bool written = level > 0;
-      const SlotRoom open =
-          open_curve_room(w, written ? &step : nullptr, level < levels || !written);
+      const auto ghosts_before = static_cast<std::uint64_t>(w.ghost_before);
+      const auto ghosts_after = static_cast<std::uint64_t>(w.ghost_after);
+      lp.starts.resize(curves, 0);
+      if (written) lp.blocks.resize(curves + 1, 0);
+      std::uint64_t device = static_cast<std::uint64_t>(w.lead_in);
       for (std::size_t c = 0; c < curves; ++c) {
-        // The slot (see MaskWindow): room before, the data, room after.
         const auto n = static_cast<std::uint64_t>(sizes[c]);
         const bool closed = batch.closed[c] != 0;
-        const auto before = static_cast<std::uint64_t>(closed ? w.ghost_before : open.before);
-        const auto after =
-            static_cast<std::uint64_t>(closed ? w.ghost_after + w.block : open.after);
-        // The curve's first block (`lead` points before its data) starts on a line; in level
-        // 0, which no block writes, an open curve's data starts on a whole vec4.
-        const auto lead = static_cast<std::uint64_t>(closed ? w.ghost_before : early);
-        const std::uint64_t data =
-            round_up(device + before - lead, written || closed ? line : align) + lead;
-        lp.starts[c] = static_cast<std::uint32_t>(data);
-        device = data + n + after;
+        if (!written) {
+          const std::uint64_t slot = round_up(device, align);
+          lp.starts[c] = static_cast<std::uint32_t>(slot + (closed ? ghosts_before : 0));
+          device = lp.starts[c] + n + (closed ? ghosts_after : 0);
+        } else {
+          // Closed curves: blocks over m = -P .. O+Q-1 (the ghosts are outputs too). Open
+          // curves: blocks from their base over the valid outputs m = shrink .. shrink + O - 1.
+          const auto o = static_cast<std::int64_t>(n);
+          const std::int64_t end = closed ? o + w.ghost_after : o + step.shrink();
+          const auto blocks =
+              static_cast<std::uint32_t>((end - lp.block_base[c] + step.block - 1) / step.block);
+          lp.blocks[c + 1] = lp.blocks[c] + blocks;
+          const std::uint64_t slot = round_up(device, line);
+          lp.starts[c] = static_cast<std::uint32_t>(
+              slot + (closed ? ghosts_before : static_cast<std::uint64_t>(early)));
+          device = slot + std::uint64_t{blocks} * static_cast<std::uint64_t>(step.block);
+        }
         if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
           check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
       }
-      device = round_up(device, static_cast<std::uint64_t>(w.block));
+      device = round_up(device + static_cast<std::uint64_t>(w.read_after),
+                        static_cast<std::uint64_t>(w.block));
       lp.device_points = device;
       check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
-      if (level > 0) {
-        // Closed curves: blocks over m = -P .. O+Q-1 (the ghosts are outputs too). Open
-        // curves: blocks from their base over the valid outputs m = shrink .. shrink + O - 1.
-        lp.blocks.resize(curves + 1, 0);
-        for (std::size_t c = 0; c < curves; ++c) {
-          const std::int64_t o = lp.count(c);
-          const std::int64_t end = batch.closed[c] ? o + w.ghost_after : o + step.shrink();
-          lp.blocks[c + 1] =
-              lp.blocks[c] +
-              static_cast<std::uint32_t>((end - lp.block_base[c] + step.block - 1) / step.block);
-        }
-      }
     }
     plan.levels.push_back(std::move(lp));
     if (level < levels)

@@ -57,39 +57,32 @@ struct MaskStep {
 // The step that makes `levels` levels of `scheme` at once, for points of `dim` coordinates.
 MaskStep mask_step(const MaskScheme& scheme, int levels, int dim);
 
-// The room around each curve of a level, the same for every level of a job, so that every
-// block is alike:
-// - a closed curve's slot holds ghost points, its wrapped points: `ghost_before` before its
-//   data and `ghost_after` plus a block after, which the kernel computes as more outputs of
-//   the periodic curve (its blocks make m = -ghost_before .. O + ghost_after - 1);
-// - an open curve's slot has room before its data for its first block's early outputs and
-//   after it for its last block's overhang, both of the step that makes the level, and for
-//   the windows of the steps that read the level (open_curve_room).
-// A closed curve's "block" is the longest of the job's steps' blocks, so that every step finds
-// room.
-// Windows never read outside their curve's slot except an open curve's, which may read a few
-// points of the slot before (values no valid output uses); the buffer starts with `lead_in`
-// points of slack for the first curve. Closed curves' data starts vec4-aligned, open curves'
-// where their first block's window and outputs are (MaskLevelPlan::open_offset).
+// Where each curve of a level lies, so that every block is alike: no block needs a bounds
+// check, a modulo or a partial store. Curves lie in slots, back to back:
+// - level 0 holds the data, and a closed curve's ghost points around it: its wrapped points,
+//   `ghost_before` before its data and `ghost_after` after it;
+// - a level made by a step holds each curve's blocks: a closed curve's make its ghosts too, as
+//   more outputs of the periodic curve (m = -ghost_before .. O + ghost_after - 1), an open
+//   curve's first block starts up to arity * alignment outputs before its output 0 (early
+//   outputs) and its last block may end past its last output (overhang).
+// A window may read past its curve's slot, into its neighbours' slots or the slack at the
+// buffer's ends (`lead_in` before the first curve, `read_after` after the last), but only
+// outputs outside the result (early outputs, overhang, or a closed curve's outputs past the
+// ghosts it needs) use what it reads there: the result depends on the curve's own data
+// alone. A closed curve's ghosts serve the widest of the job's steps. Closed curves' data
+// starts vec4-aligned, open curves' where their first block's window and outputs are
+// (MaskLevelPlan::open_offset); every block of a level made by a step starts on a 64-byte line.
 struct MaskWindow {
   int alignment = 1;              // 4 / gcd(dim, 4): points per vec4-aligned step
   int block = SUBDIV_MASK_BLOCK;  // the longest block of the job's steps
   int ghost_before = 0;  // 2 max(pre), a multiple of A*alignment: the next window's reach back
-  int ghost_after = 0;   // block: what the next level's last window reads past the curve
-  int lead_in = 16;      // >= alignment + max(pre): an open first curve's first window
-  int read_after = 8;    // max(load): how far an open curve's last window reads past its data
+  int ghost_after = 0;   // block: how far past a closed curve the next level's outputs need
+  int lead_in = 16;      // >= alignment + max(pre): the first curve's first window's reach back
+  int read_after = 8;    // max(load): how far the last curve's last window reads past its slot
 };
 MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim);
-// The room an open curve's slot keeps around its data in a level made by `maker` (null for
-// level 0) and read by a later step when `read`: before it, the maker's early outputs (fewer
-// than its arity * alignment) and the windows' reach back (lead_in); after it, the maker's
-// last block's overhang (a block) and the windows' reach past the data (read_after).
-struct SlotRoom {
-  int before = 0, after = 0;
-};
-SlotRoom open_curve_room(const MaskWindow& w, const MaskStep* maker, bool read);
-// The room level 0 (the input, only ever read) keeps before and after a curve's data: a closed
-// curve's ghosts and the overhang of its last blocks, an open curve's windows' reach.
+// The ghost points level 0 (the input, which the upload writes) keeps before and after a
+// curve's data: a closed curve's wrapped points; none for an open curve.
 int input_room_before(const MaskWindow& w, bool closed);
 int input_room_after(const MaskWindow& w, bool closed);
 

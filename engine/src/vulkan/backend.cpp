@@ -160,8 +160,9 @@ Specialization mask_specialization(const MaskPlan& plan, const MaskStep& step, b
   return spec;
 }
 
-// Level 0 in the device layout: every curve at its start; a closed curve's ghosts hold its
-// wrapped points (a_{n mod N} for n from -P to N + Q + BLOCK - 1), an open curve's room is zero.
+// Level 0 in the device layout: every curve at its start, a closed curve with its ghosts, its
+// wrapped points (a_{n mod N} for n from -P to N + Q - 1). Nothing else is written: what the
+// windows read past a slot only feeds outputs outside the result (MaskWindow).
 template <typename T>
 void store_slots(T* device, const CurveBatch& input, const MaskPlan& plan) {
   const auto dim = static_cast<std::size_t>(input.dim);
@@ -175,12 +176,10 @@ void store_slots(T* device, const CurveBatch& input, const MaskPlan& plan) {
     const double* curve = input.coords.data() + input.offsets[c] * dim;
     T* slot = device + level.starts[c] * dim;
     for (std::int64_t i = -before; i < n + after; ++i) {
-      const bool inside = i >= 0 && i < n;
       const std::int64_t src = ((i % n) + n) % n;  // the wrapped point, for closed ghosts
       for (std::size_t d = 0; d < dim; ++d)
         slot[i * static_cast<std::int64_t>(dim) + static_cast<std::int64_t>(d)] =
-            inside || closed ? static_cast<T>(curve[static_cast<std::size_t>(src) * dim + d])
-                             : T(0);
+            static_cast<T>(curve[static_cast<std::size_t>(src) * dim + d]);
     }
   }
 }
