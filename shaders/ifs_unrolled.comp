@@ -27,6 +27,9 @@ layout(constant_id = 6) const int OUTS = 9;
 // points stored are the rows in order, and each vec4 is stored as soon as its four scalars are
 // computed, so that no row stays live until the end (BENCHMARKS.md, entry 29).
 layout(constant_id = 7) const bool DIRECT = false;
+// Whether every group's output starts on a 64-byte line whatever OUT_SCALARS (out_stride whole
+// lines: an indexed mesh's last level, which no other level shares the pipeline with).
+layout(constant_id = 8) const bool WHOLE_LINES = false;
 #define W(n) layout(constant_id = 100 + n) const SCALAR W##n = SCALAR(0);
 #define SLOT(n) layout(constant_id = 300 + n) const int SLOT##n = 0;
 W(0)
@@ -235,12 +238,32 @@ int slot(int i) {
   switch (i) { case 0: return SLOT0; case 1: return SLOT1; case 2: return SLOT2; case 3: return SLOT3; case 4: return SLOT4; case 5: return SLOT5; case 6: return SLOT6; case 7: return SLOT7; case 8: return SLOT8; case 9: return SLOT9; case 10: return SLOT10; case 11: return SLOT11; case 12: return SLOT12; case 13: return SLOT13; case 14: return SLOT14; case 15: return SLOT15; case 16: return SLOT16; case 17: return SLOT17; case 18: return SLOT18; case 19: return SLOT19; case 20: return SLOT20; case 21: return SLOT21; case 22: return SLOT22; case 23: return SLOT23; case 24: return SLOT24; case 25: return SLOT25; case 26: return SLOT26; case 27: return SLOT27; case 28: return SLOT28; case 29: return SLOT29; case 30: return SLOT30; case 31: return SLOT31; case 32: return SLOT32; case 33: return SLOT33; case 34: return SLOT34; case 35: return SLOT35; case 36: return SLOT36; case 37: return SLOT37; case 38: return SLOT38; case 39: return SLOT39; case 40: return SLOT40; case 41: return SLOT41; case 42: return SLOT42; case 43: return SLOT43; case 44: return SLOT44; case 45: return SLOT45; case 46: return SLOT46; case 47: return SLOT47; case 48: return SLOT48; case 49: return SLOT49; case 50: return SLOT50; case 51: return SLOT51; case 52: return SLOT52; case 53: return SLOT53; case 54: return SLOT54; case 55: return SLOT55; case 56: return SLOT56; case 57: return SLOT57; case 58: return SLOT58; case 59: return SLOT59; case 60: return SLOT60; case 61: return SLOT61; case 62: return SLOT62; default: return SLOT63; }
 }
 
+VEC4 parents[IN_SCALARS / 4];  // the invocation's parents (module scope: read by row_scalar)
+
+// Scalar o of the invocation's rows, o = (t * ROWS + q) * DIM + d: coordinate d of row q of
+// parent t. Where DIRECT, the rows are the points stored, in order.
+SCALAR row_scalar(int o) {
+  const int t = o / (ROWS * DIM), q = (o / DIM) % ROWS, d = o % DIM;
+  SCALAR acc = SCALAR(0);
+  [[unroll]] for (int j = 0; j < R; ++j) {
+    const int i = (t * R + j) * DIM + d;
+    acc += weight(q * R + j) * parents[i / 4][i % 4];
+  }
+  return acc;
+}
+
+const int OUT_VECS = OUT_SCALARS / 4;
+// The vec4s stored in pairs (store_vec4_pair), which must start on 32 bytes: all of them where
+// a group is an even number of vec4s, since out_stride is then OUT_SCALARS or whole lines; all
+// but the last of an odd number on whole lines; none otherwise (Sierpinski's groups of 9 or
+// 27 vec4s, packed in the levels before the last).
+const int PAIRED = OUT_SCALARS % 8 == 0 ? OUT_VECS : WHOLE_LINES ? OUT_VECS / 2 * 2 : 0;
+
 void main() {
   const uint gid = gl_GlobalInvocationID.x;
   if (gid >= p.group_count) return;
   const uint first = p.group_first + gid;  // in groups of GROUP parents
 
-  VEC4 parents[IN_SCALARS / 4];
   const uint in_at = (first * uint(IN_SCALARS) - p.in_base) / 4u;
   [[unroll]] for (int v = 0; v < IN_SCALARS / 4; ++v) parents[v] = load_vec4(in_at + uint(v));
 
@@ -248,40 +271,30 @@ void main() {
   // (BENCHMARKS.md, entries 29 and 30).
   const uint out_at = (first * p.out_stride - p.out_base) / 4u;
   if (DIRECT) {
-    [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) {
+    [[unroll]] for (int v = 0; v < PAIRED; v += 2) {
+      VEC4 c[2];
+      [[unroll]] for (int k = 0; k < 8; ++k) c[k / 4][k % 4] = row_scalar(4 * v + k);
+      store_vec4_pair(out_at + uint(v), c[0], c[1]);
+    }
+    [[unroll]] for (int v = PAIRED; v < OUT_VECS; ++v) {
       VEC4 c;
-      [[unroll]] for (int k = 0; k < 4; ++k) {
-        const int o = 4 * v + k, t = o / (ROWS * DIM), q = (o / DIM) % ROWS, d = o % DIM;
-        SCALAR acc = SCALAR(0);
-        [[unroll]] for (int j = 0; j < R; ++j) {
-          const int i = (t * R + j) * DIM + d;
-          acc += weight(q * R + j) * parents[i / 4][i % 4];
-        }
-        c[k] = acc;
-      }
+      [[unroll]] for (int k = 0; k < 4; ++k) c[k] = row_scalar(4 * v + k);
       store_vec4(out_at + uint(v), c);
     }
     return;
   }
 
   SCALAR rows[GROUP * ROWS * DIM];
-  [[unroll]] for (int t = 0; t < GROUP; ++t)
-    [[unroll]] for (int q = 0; q < ROWS; ++q)
-      [[unroll]] for (int d = 0; d < DIM; ++d) {
-        SCALAR acc = SCALAR(0);
-        [[unroll]] for (int j = 0; j < R; ++j) {
-          const int i = (t * R + j) * DIM + d;
-          acc += weight(q * R + j) * parents[i / 4][i % 4];
-        }
-        rows[(t * ROWS + q) * DIM + d] = acc;
-      }
+  [[unroll]] for (int o = 0; o < GROUP * ROWS * DIM; ++o) rows[o] = row_scalar(o);
 
-  VEC4 children[OUT_SCALARS / 4];
+  VEC4 children[OUT_VECS];
   [[unroll]] for (int t = 0; t < GROUP; ++t)
     [[unroll]] for (int s = 0; s < OUTS; ++s)
       [[unroll]] for (int d = 0; d < DIM; ++d) {
         const int o = (t * OUTS + s) * DIM + d;
         children[o / 4][o % 4] = rows[(t * ROWS + slot(s)) * DIM + d];
       }
-  [[unroll]] for (int v = 0; v < OUT_SCALARS / 4; ++v) store_vec4(out_at + uint(v), children[v]);
+  [[unroll]] for (int v = 0; v < PAIRED; v += 2)
+    store_vec4_pair(out_at + uint(v), children[v], children[v + 1]);
+  [[unroll]] for (int v = PAIRED; v < OUT_VECS; ++v) store_vec4(out_at + uint(v), children[v]);
 }

@@ -58,14 +58,28 @@ SCALAR load_scalar(uint i) { return in_s[i]; }
 #endif
 
 // ---- output: binding 1 ----
+// store_vec4_pair(i, a, b) stores vec4s i (even) and i + 1: in 64-bit words as one store of
+// four words, whose per-lane loop on llvmpipe costs less per word than two stores of two
+// (the mask kernel 5-10 % faster, BENCHMARKS.md, entry 39). Binding 1 starts on 32 bytes
+// (PlanLimits::binding_alignment), so an even i is a whole u64vec4.
 #ifdef SUBDIV_WORDS64_ENABLED
 layout(std430, set = 0, binding = 1) writeonly buffer Out { u64vec2 out_words[]; };
+layout(std430, set = 0, binding = 1) writeonly buffer OutPairs { u64vec4 out_word_quads[]; };
 
-void store_vec4(uint i, vec4 v) {
-  out_words[i] = u64vec2(packUint2x32(floatBitsToUint(v.xy)), packUint2x32(floatBitsToUint(v.zw)));
+uint64_t word(vec2 v) { return packUint2x32(floatBitsToUint(v)); }
+
+void store_vec4(uint i, vec4 v) { out_words[i] = u64vec2(word(v.xy), word(v.zw)); }
+
+void store_vec4_pair(uint i, vec4 a, vec4 b) {
+  out_word_quads[i / 2u] = u64vec4(word(a.xy), word(a.zw), word(b.xy), word(b.zw));
 }
 #else
 layout(std430, set = 0, binding = 1) writeonly buffer Out { VEC4 out_vecs[]; };
 
 void store_vec4(uint i, VEC4 v) { out_vecs[i] = v; }
+
+void store_vec4_pair(uint i, VEC4 a, VEC4 b) {
+  out_vecs[i] = a;
+  out_vecs[i + 1u] = b;
+}
 #endif

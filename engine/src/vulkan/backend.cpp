@@ -339,6 +339,7 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
   if (rows_out) {
     for (int q = 0; q < rows; ++q) spec.set(static_cast<std::uint32_t>(300 + q), q);
     spec.set(7, static_cast<std::uint32_t>(direct));
+    spec.set(8, 1u);  // the last level's groups start on lines (IfsLevelPlan::group_stride)
     return spec;
   }
   bool own_rows = true;  // the matrix form
