@@ -197,5 +197,27 @@ TEST_F(Words64, IfsKernelsAgreeBitForBit) {
   }
 }
 
+// A large last level of groups of an odd number of vec4s (Sierpinski: 9, or 27 fused) gets a
+// pipeline of its own that stores its vec4s in pairs, its groups on whole lines (from 2^18
+// points: L = 11 of two roots holds 1,062,882): the same bits as the vec4 kernels, level by
+// level and fused.
+TEST_F(Words64, LargeIfsLastLevelsAgreeBitForBit) {
+  for (const char* fuse : {"0", "1"}) {
+    ScopedEnv fusion("SUBDIV_FUSE_IFS", fuse);
+    const std::uint64_t seed = fresh_seed();
+    SCOPED_TRACE(seed_note(seed) + ", SUBDIV_FUSE_IFS=" + fuse);
+    std::mt19937_64 rng(seed);
+    const PieceBatch input = random_pieces(rng, 2, 3, 2);
+    RefineOptions options;
+    options.levels = 11;
+    const PieceBatch wide = wide_->refine(IfsScheme::sierpinski(), input, options).last();
+    EXPECT_EQ(wide.coords, narrow_->refine(IfsScheme::sierpinski(), input, options).last().coords);
+    const auto cpu = reference::refine_pieces(IfsScheme::sierpinski(), input, options.levels);
+    EXPECT_LE(max_abs_diff(wide.coords, cpu.back().coords),
+              tolerance(Precision::F32, options.levels, IfsScheme::sierpinski().growth(),
+                        max_abs(input.coords)));
+  }
+}
+
 }  // namespace
 }  // namespace subdiv::test

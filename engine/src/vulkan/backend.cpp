@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 
 #include "kernel_params.h"
 #include "subdiv/error.hpp"
@@ -317,17 +318,24 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   return job;
 }
 
+// The last level's points from which an IFS job whose groups are an odd number of vec4s
+// compiles a pipeline of its own for it (see VulkanBackend::prepare).
+constexpr std::uint64_t kLinesPipelineFrom = std::uint64_t{1} << 18;
+
 // The unrolled IFS kernel's specialization: sizes, the stacked matrix and every child slot's row.
 // With `rows_out` (an indexed mesh's last level), each parent stores its rows once, in order.
 // `scheme` is the plan's scheme or its two-level scheme (a fused pair of levels). `direct`:
 // where every slot takes its own row, store the rows as they are computed (DIRECT, id 7); it
 // gained on llvmpipe in 64-bit words and lost in vec4s of floats (BENCHMARKS.md, entry 29).
+// `whole_lines`: every group's output starts on a 64-byte line (a last level), so that all
+// but an odd group's last vec4 are stored in pairs (WHOLE_LINES, id 8).
 Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, bool rows_out,
-                                  bool direct) {
+                                  bool direct, bool whole_lines) {
   const int maps = scheme.map_count(), rows = scheme.row_count();
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
   spec.set(5, plan.group);
+  spec.set(8, static_cast<std::uint32_t>(whole_lines));
   spec.set(6, rows_out ? rows : maps * plan.tuple_size);
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
     const auto id = static_cast<std::uint32_t>(100 + i);
@@ -339,7 +347,6 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
   if (rows_out) {
     for (int q = 0; q < rows; ++q) spec.set(static_cast<std::uint32_t>(300 + q), q);
     spec.set(7, static_cast<std::uint32_t>(direct));
-    spec.set(8, 1u);  // the last level's groups start on lines (IfsLevelPlan::group_stride)
     return spec;
   }
   bool own_rows = true;  // the matrix form
@@ -362,27 +369,39 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   const std::uint32_t push =
       unrolled ? sizeof(gpu::IfsUnrolledParams) : sizeof(gpu::IfsLevelParams);
   const bool direct = words64_ && plan.scalar_bytes == 4;
-  const Kernel& k =
-      unrolled ? kernel(name, bindings, push, ifs_specialization(plan, scheme, false, direct))
-               : kernel(name, bindings, push);
-  // An indexed mesh's last level: the same kernel storing each parent's rows once (of the
-  // two-level scheme when that level is made by a fused pair).
-  const int last_level = static_cast<int>(plan.levels.size()) - 1;
-  const bool last_pair = last_level - plan.levels.back().from == 2;
-  const IfsScheme& last_scheme = last_pair ? *plan.two_levels : scheme;
-  const Kernel* rows_kernel =
-      plan.indexed
-          ? &kernel(name, bindings, push, ifs_specialization(plan, last_scheme, true, direct))
-          : nullptr;
-  // Fused pairs of levels: the same kernel specialised with the two-level scheme.
-  const Kernel* pair_kernel =
-      plan.two_levels
-          ? &kernel(name, bindings, push, ifs_specialization(plan, *plan.two_levels, false, direct))
-          : nullptr;
+  // The kernel's pipelines, each created (compiled) only if a dispatch uses it: a level made
+  // from the one before (the scheme) or by a fused pair (its two-level scheme, the same
+  // kernel), an indexed mesh's last level (each parent's rows stored once), and a large last
+  // level whose groups of an odd number of vec4s, in 64-bit words, start on lines, so that it
+  // stores all but one of each group's vec4s in pairs (the levels before it store none so;
+  // Sierpinski 1.2x faster, BENCHMARKS.md, entry 40). Only from kLinesPipelineFrom points:
+  // the pipeline of its own costs a compile, 0.2 s on lavapipe.
+  std::map<std::array<bool, 3>, const Kernel*> pipelines;
+  auto pipeline = [&](bool pair, bool rows_out, bool whole_lines) -> const Kernel& {
+    const Kernel*& k = pipelines[{pair, rows_out, whole_lines}];
+    if (!k)
+      k = unrolled ? &kernel(name, bindings, push,
+                             ifs_specialization(plan, pair ? *plan.two_levels : scheme, rows_out,
+                                                direct, whole_lines))
+                   : &kernel(name, bindings, push);
+    return *k;
+  };
+  const int last = static_cast<int>(plan.levels.size()) - 1;
+  auto level_pipeline = [&](int l) -> const Kernel& {
+    const IfsLevelPlan& lp = plan.levels[l];
+    const bool rows_out = plan.indexed && l == last;
+    const bool large = lp.pieces * static_cast<std::uint64_t>(lp.tuple) >= kLinesPipelineFrom;
+    const bool whole_lines =
+        l == last && (rows_out || (direct && large && lp.group_scalars % 8 != 0));
+    return pipeline(l - lp.from == 2, rows_out, whole_lines);
+  };
+  // The pipelines first: compiling takes memory (much of it on lavapipe) that is better
+  // returned before the job's buffers exist than held beside them.
+  for (int l = 1; l <= last; ++l)
+    if (plan.levels[l].stored) level_pipeline(l);
   const std::size_t S = plan.scalar_bytes;
   const auto dim = static_cast<std::uint64_t>(plan.dim);
   const auto r = static_cast<std::uint64_t>(plan.tuple_size);
-  const int last = static_cast<int>(plan.levels.size()) - 1;
 
   std::unique_ptr<DeviceJob> job(new DeviceJob(context_, lim, reuse_ ? &pool_ : nullptr));
   StagedBuffers& buffers = job->buffers_;
@@ -416,8 +435,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
     const IfsLevelPlan& lp = plan.levels[l];
     if (!lp.stored) continue;  // made with a later level, by a fused step's dispatch
     std::vector<Dispatch> level;
-    const bool rows_out = plan.indexed && l == last;
-    const bool pair = l - lp.from == 2;
+    const Kernel& kernel = level_pipeline(l);
     const auto group = static_cast<std::uint64_t>(std::max(plan.group, 1));
     for (const IfsChunk& c : lp.chunks) {
       Dispatch d;
@@ -428,7 +446,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
           bind_elements(set, points[l], c.parent_first / group * lp.group_stride,
                         c.parent_count / group * lp.group_stride, S, align, &out_base),
       };
-      d.kernel = rows_out ? rows_kernel : pair ? pair_kernel : nullptr;
+      d.kernel = &kernel;
       if (unrolled) {
         gpu::IfsUnrolledParams p{};
         p.group_first = static_cast<std::uint32_t>(c.parent_first / group);
@@ -437,7 +455,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
         p.out_base = out_base;
         p.out_stride = static_cast<std::uint32_t>(lp.group_stride);
         d.push = as_push(p);
-        d.groups = groups_for(p.group_count, k.local_size());
+        d.groups = groups_for(p.group_count, kernel.local_size());
       } else {
         d.bindings.push_back(bind_elements(set, rows, 0, scheme.rows.size(), S, align, &unused));
         d.bindings.push_back(bind_elements(set, slots, 0, plan.slots.size(), 4, align, &unused));
@@ -451,18 +469,23 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
         p.map_count = static_cast<std::uint32_t>(plan.map_count);
         p.row_count = static_cast<std::uint32_t>(plan.row_count);
         d.push = as_push(p);
-        d.groups =
-            groups_for(c.parent_count * static_cast<std::uint64_t>(plan.row_count), k.local_size());
+        d.groups = groups_for(c.parent_count * static_cast<std::uint64_t>(plan.row_count),
+                              kernel.local_size());
       }
       level.push_back(std::move(d));
     }
     recording.levels.push_back(std::move(level));
   }
-  job->recorded_ = std::make_unique<RecordedJob>(context_, k, set, recording);
+  // The job's default pipeline only matters when it records no dispatch (levels = 0).
+  const Kernel& any =
+      pipelines.empty() ? pipeline(false, false, false) : *pipelines.begin()->second;
+  job->recorded_ = std::make_unique<RecordedJob>(context_, any, set, recording);
   job->scalar_bytes_ = S;
   job->dim_ = plan.dim;
   job->tuple_size_ = plan.tuple_size;
   if (plan.indexed) {
+    // The rows are those of the scheme that makes the last level: the two-level one if fused.
+    const IfsScheme& last_scheme = last - plan.levels.back().from == 2 ? *plan.two_levels : scheme;
     IndexedPieces mesh;
     mesh.dim = plan.dim;
     mesh.tuple_size = plan.tuple_size;
