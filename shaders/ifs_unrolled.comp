@@ -27,8 +27,9 @@ layout(constant_id = 6) const int OUTS = 9;
 // points stored are the rows in order, and each vec4 is stored as soon as its four scalars are
 // computed, so that no row stays live until the end (BENCHMARKS.md, entry 29).
 layout(constant_id = 7) const bool DIRECT = false;
-// Whether every group's output starts on a 64-byte line whatever OUT_SCALARS (out_stride whole
-// lines: an indexed mesh's last level, which no other level shares the pipeline with).
+// Whether every group's output starts on a 64-byte line whatever OUT_SCALARS: a last level
+// (out_stride whole lines) in a pipeline no other level shares, an indexed mesh's or a large
+// one's of groups of an odd number of vec4s (VulkanBackend::prepare).
 layout(constant_id = 8) const bool WHOLE_LINES = false;
 #define W(n) layout(constant_id = 100 + n) const SCALAR W##n = SCALAR(0);
 #define SLOT(n) layout(constant_id = 300 + n) const int SLOT##n = 0;

@@ -335,8 +335,8 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
   Specialization spec;
   spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
   spec.set(5, plan.group);
-  spec.set(8, static_cast<std::uint32_t>(whole_lines));
   spec.set(6, rows_out ? rows : maps * plan.tuple_size);
+  spec.set(8, static_cast<std::uint32_t>(whole_lines));
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
     const auto id = static_cast<std::uint32_t>(100 + i);
     if (plan.scalar_bytes == 8)
