@@ -252,7 +252,7 @@ int input_room_before(const MaskWindow& w, bool closed) { return closed ? w.ghos
 int input_room_after(const MaskWindow& w, bool closed) { return closed ? w.ghost_after : 0; }
 
 bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels) {
-  std::uint64_t from = 1u << 18;
+  std::uint64_t from = kOwnPipelineFrom;
   // SUBDIV_UNROLL_FROM lowers (or raises) the threshold, so that tests cover both kernels.
   if (const char* env = std::getenv("SUBDIV_UNROLL_FROM")) from = std::strtoull(env, nullptr, 10);
   return support <= SUBDIV_MASK_MAX_FAST_SUPPORT && outputs_over_levels >= from;

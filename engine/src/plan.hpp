@@ -149,8 +149,13 @@ struct MaskBlockGeometry {
 // Curve c's blocks in level `level` (>= 1, stored) of the plan.
 MaskBlockGeometry mask_block_geometry(const MaskPlan& plan, int level, std::size_t c);
 
+// The output points from which a pipeline of a job's own (the unrolled mask kernel, an IFS
+// last level's, VulkanBackend::prepare) pays for its compile: lavapipe keeps no compiled code in
+// its pipeline cache, so every process compiles its pipelines again.
+constexpr std::uint64_t kOwnPipelineFrom = std::uint64_t{1} << 18;
+
 // Whether a mask job gets the unrolled kernel: for masks short enough (MaskStep::support() <=
-// SUBDIV_MASK_MAX_FAST_SUPPORT) when the job's outputs over all its levels reach 2^18 points
+// SUBDIV_MASK_MAX_FAST_SUPPORT) when the job's outputs over all its levels reach kOwnPipelineFrom
 // (SUBDIV_UNROLL_FROM overrides that). Unrolling pays for itself on large jobs only: on
 // lavapipe, which keeps no compiled code in its pipeline cache, every process compiles its
 // pipelines again, and the unrolled one takes over 100 ms where the plain one takes a few. The

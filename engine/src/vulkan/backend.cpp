@@ -318,10 +318,6 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan
   return job;
 }
 
-// The last level's points from which an IFS job whose groups are an odd number of vec4s
-// compiles a pipeline of its own for it (see VulkanBackend::prepare).
-constexpr std::uint64_t kLinesPipelineFrom = std::uint64_t{1} << 18;
-
 // The unrolled IFS kernel's specialization: sizes, the stacked matrix and every child slot's row.
 // With `rows_out` (an indexed mesh's last level), each parent stores its rows once, in order.
 // `scheme` is the plan's scheme or its two-level scheme (a fused pair of levels). `direct`:
@@ -374,7 +370,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   // kernel), an indexed mesh's last level (each parent's rows stored once), and a large last
   // level whose groups of an odd number of vec4s, in 64-bit words, start on lines, so that it
   // stores all but one of each group's vec4s in pairs (the levels before it store none so;
-  // Sierpinski 1.2x faster, BENCHMARKS.md, entry 40). Only from kLinesPipelineFrom points:
+  // Sierpinski 1.2x faster, BENCHMARKS.md, entry 40). Only from kOwnPipelineFrom points:
   // the pipeline of its own costs a compile, 0.2 s on lavapipe.
   std::map<std::array<bool, 3>, const Kernel*> pipelines;
   auto pipeline = [&](bool pair, bool rows_out, bool whole_lines) -> const Kernel& {
@@ -390,7 +386,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   auto level_pipeline = [&](int l) -> const Kernel& {
     const IfsLevelPlan& lp = plan.levels[l];
     const bool rows_out = plan.indexed && l == last;
-    const bool large = lp.pieces * static_cast<std::uint64_t>(lp.tuple) >= kLinesPipelineFrom;
+    const bool large = lp.pieces * static_cast<std::uint64_t>(lp.tuple) >= kOwnPipelineFrom;
     const bool whole_lines =
         l == last && (rows_out || (direct && large && lp.group_scalars % 8 != 0));
     return pipeline(l - lp.from == 2, rows_out, whole_lines);
