@@ -84,9 +84,12 @@ std::vector<BenchCase> make_cases() {
           cases.push_back(long_curve("bspline" + std::to_string(degree) +
                                          (closed ? "-closed" : "-open") + level_suffix(dim, levels),
                                      "bspline", degree, closed, dim, levels));
+  // 4-D, which the kernel targets name beside 2-D: the single level and eight fused.
   for (int degree : {1, 2, 3, 5})
-    cases.push_back(long_curve("bspline" + std::to_string(degree) + "-open" + level_suffix(4, 8),
-                               "bspline", degree, false, 4, 8));
+    for (int levels : {1, 8})
+      cases.push_back(
+          long_curve("bspline" + std::to_string(degree) + "-open" + level_suffix(4, levels),
+                     "bspline", degree, false, 4, levels));
   for (bool closed : {false, true})
     cases.push_back(
         long_curve(std::string("fourpoint") + (closed ? "-closed" : "-open") + level_suffix(2, 8),

@@ -142,9 +142,9 @@ TEST(CliBench, ListPrintsTheCaseNames) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* name :
        {"bspline1-open-d2-L1", "bspline5-closed-d3-L8", "batch100k-bspline3-d2-L5",
-        "long-bspline3-d2-L5", "fourpoint-open-d2-L8", "sierpinski-L14", "fourthirds-matrix-L11",
-        "fourthirds-stacked-L11", "bezier3-10k-L8", "peer-cubic", "bspline3-open-d2-L8-f64",
-        "latency-100pts-L4", "cli-refine-small"})
+        "long-bspline3-d2-L5", "bspline3-open-d4-L1", "fourpoint-open-d2-L8", "sierpinski-L14",
+        "fourthirds-matrix-L11", "fourthirds-stacked-L11", "bezier3-10k-L8", "peer-cubic",
+        "bspline3-open-d2-L8-f64", "latency-100pts-L4", "cli-refine-small"})
     EXPECT_NE(r.out.find(std::string(name) + " "), std::string::npos) << name;
 }
 
