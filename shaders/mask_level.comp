@@ -208,8 +208,8 @@ void unrolled_block(uint window, uint target) {
       }
     }
   }
-  // A block is an even number of vec4s (BLOCK * DIM / 4, BLOCK a multiple of 16) on a 64-byte
-  // line (the plan's layout), so it is stored in pairs.
+  // A block is an even number of vec4s (BLOCK * DIM / 4, BLOCK * DIM a multiple of 16) on a
+  // 64-byte line (the plan's layout), so it is stored in pairs.
   const uint first_out = (target * uint(DIM) - p.out_base) / 4u;
   [[unroll]] for (int v = 0; v < BLOCK_VECS; v += 2)
     store_vec4_pair(first_out + uint(v), r[v], r[v + 1]);

@@ -290,7 +290,8 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
         EXPECT_EQ(step.levels, l - from);
         EXPECT_EQ(step.arity, 1 << (l - from));
         EXPECT_EQ(step.mask, scheme.multi_level_mask(l - from));
-        EXPECT_EQ(step.block % SUBDIV_MASK_BLOCK, 0);
+        EXPECT_EQ(step.block % min_mask_block(dim), 0);
+        EXPECT_EQ(step.block * dim % 16, 0);  // whole 64-byte lines of float32
         EXPECT_LE(step.block, SUBDIV_MASK_MAX_BLOCK);
         EXPECT_LE(step.support(), SUBDIV_MASK_MAX_FAST_SUPPORT);
         const MaskLevelPlan& in = plan.levels[static_cast<std::size_t>(lp.from)];
@@ -474,6 +475,21 @@ TEST(IfsPlan, GroupsAndChunks) {
                      Precision::F32, PlanLimits{})
                 .group,
             0);  // too large to unroll
+}
+
+// A block is 16 outputs, 8 in 4-D, so that a lane keeps 128 bytes of float32 outputs live at
+// dims 2 and 4; fused steps take longer blocks where their windows need them (A x alignment).
+TEST(MaskPlan, BlocksAreEightOutputsIn4D) {
+  const MaskScheme cubic = MaskScheme::bspline(3);
+  const int single[] = {16, 16, 16, 8}, four_levels[] = {64, 32, 64, 16};
+  for (int dim = 1; dim <= 4; ++dim) {
+    SCOPED_TRACE("dim " + std::to_string(dim));
+    EXPECT_EQ(min_mask_block(dim), single[dim - 1]);
+    EXPECT_EQ(mask_step(cubic, 1, dim).block, single[dim - 1]);
+    EXPECT_EQ(mask_step(cubic, 4, dim).block, four_levels[dim - 1]);
+    EXPECT_EQ(mask_window({mask_step(cubic, 1, dim)}, dim).block, single[dim - 1]);
+    EXPECT_EQ(mask_window({mask_step(cubic, 1, dim)}, dim).ghost_after, single[dim - 1]);
+  }
 }
 
 }  // namespace

@@ -207,6 +207,12 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device, bool texel_input) {
   return limits;
 }
 
+int min_mask_block(int dim) {
+  // 16 outputs of 4 coordinates are 16 vec4s live in a lane until its stores, twice 2-D's 8:
+  // llvmpipe spilled them, and the 4-D single level ran 1.1x slower (BENCHMARKS.md, entry 42).
+  return dim == 4 ? SUBDIV_MASK_BLOCK / 2 : SUBDIV_MASK_BLOCK;
+}
+
 MaskStep mask_step(const MaskScheme& scheme, int levels, int dim) {
   const int A = alignment_for(dim);
   MaskStep step;
@@ -214,7 +220,7 @@ MaskStep mask_step(const MaskScheme& scheme, int levels, int dim) {
   step.arity = 1 << levels;
   // Consecutive blocks' windows start block/arity points apart: whole vec4s when that is a
   // multiple of the alignment.
-  step.block = std::max(SUBDIV_MASK_BLOCK, step.arity * A);
+  step.block = std::max(min_mask_block(dim), step.arity * A);
   step.mask = scheme.multi_level_mask(levels);
   // Output m reads n from ceil((m - K + 1)/arity) to floor(m/arity): a block from m0 reads
   // m0/arity - (K-1)/arity .. m0/arity + block/arity - 1.
@@ -225,6 +231,7 @@ MaskStep mask_step(const MaskScheme& scheme, int levels, int dim) {
 
 MaskWindow mask_window(const std::vector<MaskStep>& steps, int dim) {
   MaskWindow w;
+  w.block = min_mask_block(dim);
   const int A = alignment_for(dim);
   int pre = 0, arity = 2;
   for (const MaskStep& step : steps) {
@@ -331,7 +338,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   const MaskWindow& w = plan.window;
   const auto align = static_cast<std::uint64_t>(w.alignment);
   // Every curve's first block starts on a 64-byte line, and so does every block after it (a
-  // block of 16 or 32 points is whole lines): lanes that began their stores mid-line made the
+  // block of 8, 16 or 32 points is whole lines): lanes that began their stores mid-line made the
   // fused steps 1.2x slower on llvmpipe (BENCHMARKS.md, entry 31). `line` points are whole
   // vec4s too, so windows stay aligned.
   const std::uint64_t line = std::lcm(align, 64 / std::gcd(point_bytes, std::uint64_t{64}));

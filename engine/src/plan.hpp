@@ -45,7 +45,7 @@ std::uint64_t parse_size(const std::string& text, const std::string& what);
 struct MaskStep {
   int levels = 1;                 // g
   int arity = 2;                  // A = 2^g
-  int block = SUBDIV_MASK_BLOCK;  // max(SUBDIV_MASK_BLOCK, A * alignment): whole vec4 windows
+  int block = SUBDIV_MASK_BLOCK;  // max(min_mask_block, A * alignment): whole vec4 windows
   std::vector<double> mask;       // c_0 .. c_{K-1}
   int pre = 0;                    // (K-1)/A rounded up to the alignment
   int load = 0;                   // pre + block/A rounded up to the alignment
@@ -54,6 +54,9 @@ struct MaskStep {
   // An open curve of N points becomes one of A*N - shrink, its output 0 being m = shrink.
   int shrink() const { return support() - arity; }
 };
+// The fewest outputs a block makes at `dim` coordinates: SUBDIV_MASK_BLOCK, half that in 4-D, so
+// that a block of 2-D or 4-D float32 points is 128 bytes.
+int min_mask_block(int dim);
 // The step that makes `levels` levels of `scheme` at once, for points of `dim` coordinates.
 MaskStep mask_step(const MaskScheme& scheme, int levels, int dim);
 
