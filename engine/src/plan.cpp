@@ -209,7 +209,8 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device, bool texel_input) {
 
 int min_mask_block(int dim) {
   // 16 outputs of 4 coordinates are 16 vec4s live in a lane until its stores, twice 2-D's 8:
-  // llvmpipe spilled them, and the 4-D single level ran 1.1x slower (BENCHMARKS.md, entry 42).
+  // on llvmpipe the 4-D single level of degrees 2 and 3 ran 1.1x slower so (BENCHMARKS.md,
+  // entry 42; degrees 1 and 5 ran as fast).
   return dim == 4 ? SUBDIV_MASK_BLOCK / 2 : SUBDIV_MASK_BLOCK;
 }
 
