@@ -188,7 +188,8 @@ TEST(MaskPlan, SizesFollowTheConventions) {
     const MaskLevelPlan& lp = plan.levels[l];
     EXPECT_GE(lp.starts[0], static_cast<std::uint32_t>(w.lead_in));
     const std::uint32_t open_slot =
-        l == 0 ? lp.count(0) : (lp.blocks[1] - lp.blocks[0]) * SUBDIV_MASK_BLOCK;
+        l == 0 ? lp.count(0)
+               : (lp.blocks[1] - lp.blocks[0]) * static_cast<std::uint32_t>(plan.steps[0].block);
     const auto open_lead =
         l == 0 ? 0u : static_cast<std::uint32_t>(plan.steps[0].shrink() - lp.block_base[0]);
     const auto a = static_cast<std::uint32_t>(w.alignment);  // the closed slot starts aligned
