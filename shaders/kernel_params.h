@@ -14,9 +14,9 @@ using uint = std::uint32_t;
 // Outputs per invocation of the mask kernel: one block of consecutive outputs of one curve. A
 // step of A outputs per input (A = 2^g for g levels in one dispatch) takes blocks of
 // max(B, A x alignment) outputs, B = SUBDIV_MASK_BLOCK (half of it in 4-D: min_mask_block in
-// engine/src/plan.hpp), so that every block's window starts on a whole vec4 (alignment: points
-// per vec4-aligned step, 4 / gcd(dim, 4)); a step whose blocks would be longer than
-// SUBDIV_MASK_MAX_BLOCK is not planned.
+// engine/src/plan.hpp; 1.5 B for one level of some masks: one_level_block), so that every block's
+// window starts on a whole vec4 (alignment: points per vec4-aligned step, 4 / gcd(dim, 4)); a step
+// whose blocks would be longer than SUBDIV_MASK_MAX_BLOCK is not planned.
 #define SUBDIV_MASK_BLOCK 16
 #define SUBDIV_MASK_MAX_BLOCK 32
 // Masks up to this length get the unrolled fast path (coefficients as specialization constants,

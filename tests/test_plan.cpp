@@ -291,7 +291,8 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
         EXPECT_EQ(step.levels, l - from);
         EXPECT_EQ(step.arity, 1 << (l - from));
         EXPECT_EQ(step.mask, scheme.multi_level_mask(l - from));
-        EXPECT_EQ(step.block % min_mask_block(dim), 0);
+        EXPECT_GE(step.block, min_mask_block(dim));
+        EXPECT_EQ(step.block % step.arity, 0);
         EXPECT_EQ(step.block * dim % 16, 0);  // whole 64-byte lines of float32
         EXPECT_LE(step.block, SUBDIV_MASK_MAX_BLOCK);
         EXPECT_LE(step.support(), SUBDIV_MASK_MAX_FAST_SUPPORT);
@@ -491,6 +492,32 @@ TEST(MaskPlan, BlocksAreEightOutputsIn4D) {
     EXPECT_EQ(mask_window({mask_step(cubic, 1, dim)}, dim).block, single[dim - 1]);
     EXPECT_EQ(mask_window({mask_step(cubic, 1, dim)}, dim).ghost_after, single[dim - 1]);
   }
+}
+
+// One level of a float32 mask of 7 to 10 taps takes blocks half as long again (24 outputs, 12
+// in 4-D: 192 bytes, three whole lines); other masks, dims, precisions and fused steps keep
+// theirs.
+TEST(MaskPlan, MasksOfSevenToTenTapsTakeWiderBlocksAtOneLevel) {
+  const int base[] = {16, 16, 16, 8};
+  for (int dim = 1; dim <= 4; ++dim)
+    for (int degree = 1; degree <= 12; ++degree) {
+      const MaskScheme scheme = MaskScheme::bspline(degree);
+      SCOPED_TRACE(scheme.name + ", dim " + std::to_string(dim));
+      const bool wide = degree >= 5 && degree <= 8 && (dim == 2 || dim == 4);
+      const int block = base[dim - 1];
+      EXPECT_EQ(one_level_block(scheme.support(), dim, Precision::F32),
+                wide ? block * 3 / 2 : block);
+      EXPECT_EQ(one_level_block(scheme.support(), dim, Precision::F64), block);
+      const CurveBatch batch = CurveBatch{
+          dim, std::vector<double>(static_cast<std::size_t>(dim) * 40, 1.0), {0, 40}, {0}};
+      const MaskPlan plan = plan_mask(scheme, batch, 5, Precision::F32, PlanLimits{}, true);
+      EXPECT_EQ(plan.steps[0].levels, 1);
+      EXPECT_EQ(plan.steps[0].block, wide ? block * 3 / 2 : block);
+      EXPECT_EQ(plan.steps[0].block * dim % 16, 0);  // whole 64-byte lines of float32
+      for (std::size_t i = 1; i < plan.steps.size(); ++i)
+        EXPECT_EQ(plan.steps[i].block, mask_step(scheme, plan.steps[i].levels, dim).block);
+    }
+  EXPECT_EQ(one_level_block(MaskScheme::four_point().support(), 2, Precision::F32), 24);
 }
 
 }  // namespace

@@ -214,14 +214,24 @@ int min_mask_block(int dim) {
   return dim == 4 ? SUBDIV_MASK_BLOCK / 2 : SUBDIV_MASK_BLOCK;
 }
 
-MaskStep mask_step(const MaskScheme& scheme, int levels, int dim) {
+int one_level_block(int support, int dim, Precision precision) {
+  // A mask of 7 to 10 taps reads 6 vec4s of 2-D points for the 8 vec4s of a block of 16, 8
+  // for 12 in a block of 24: on llvmpipe the single level of those masks ran 2-5 % faster in
+  // blocks of 24 (12 in 4-D). Shorter masks gained nothing; longer ones, whose windows keep
+  // more values live, and float64, twice the registers, ran slower (BENCHMARKS.md, entry 43).
+  const bool wide = support >= 7 && support <= 10 && (dim == 2 || dim == 4);
+  const int block = min_mask_block(dim);
+  return wide && precision == Precision::F32 ? block + block / 2 : block;
+}
+
+MaskStep mask_step(const MaskScheme& scheme, int levels, int dim, int min_block) {
   const int A = alignment_for(dim);
   MaskStep step;
   step.levels = levels;
   step.arity = 1 << levels;
   // Consecutive blocks' windows start block/arity points apart: whole vec4s when that is a
   // multiple of the alignment.
-  step.block = std::max(min_mask_block(dim), step.arity * A);
+  step.block = std::max(min_block > 0 ? min_block : min_mask_block(dim), step.arity * A);
   step.mask = scheme.multi_level_mask(levels);
   // Output m reads n from ceil((m - K + 1)/arity) to floor(m/arity): a block from m0 reads
   // m0/arity - (K-1)/arity .. m0/arity + block/arity - 1.
@@ -304,7 +314,8 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   // The steps: one level, and when fused, groups of G levels from the last and the L mod G
   // levels before them (see MaskPlan::steps).
   plan.group = fuse && levels >= 2 ? std::min(mask_fusion_levels(scheme, plan.dim), levels) : 1;
-  plan.steps.push_back(mask_step(scheme, 1, plan.dim));
+  plan.steps.push_back(
+      mask_step(scheme, 1, plan.dim, one_level_block(plan.support, plan.dim, precision)));
   if (levels % plan.group > 1)
     plan.steps.push_back(mask_step(scheme, levels % plan.group, plan.dim));
   if (plan.group > 1) plan.steps.push_back(mask_step(scheme, plan.group, plan.dim));

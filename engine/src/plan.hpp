@@ -45,7 +45,7 @@ std::uint64_t parse_size(const std::string& text, const std::string& what);
 struct MaskStep {
   int levels = 1;                 // g
   int arity = 2;                  // A = 2^g
-  int block = SUBDIV_MASK_BLOCK;  // max(min_mask_block, A * alignment): whole vec4 windows
+  int block = SUBDIV_MASK_BLOCK;  // max(min_block, A * alignment): whole vec4 windows
   std::vector<double> mask;       // c_0 .. c_{K-1}
   int pre = 0;                    // (K-1)/A rounded up to the alignment
   int load = 0;                   // pre + block/A rounded up to the alignment
@@ -57,8 +57,12 @@ struct MaskStep {
 // The fewest outputs a block makes at `dim` coordinates: SUBDIV_MASK_BLOCK, half that in 4-D, so
 // that a block of 2-D or 4-D float32 points is 128 bytes.
 int min_mask_block(int dim);
-// The step that makes `levels` levels of `scheme` at once, for points of `dim` coordinates.
-MaskStep mask_step(const MaskScheme& scheme, int levels, int dim);
+// The fewest outputs a block of the one-level step makes: min_mask_block, or half as many again
+// (192 bytes) for float32 masks of 7 to 10 taps in 2-D and 4-D.
+int one_level_block(int support, int dim, Precision precision);
+// The step that makes `levels` levels of `scheme` at once, for points of `dim` coordinates, in
+// blocks of at least `min_block` outputs (min_mask_block(dim) when not given).
+MaskStep mask_step(const MaskScheme& scheme, int levels, int dim, int min_block = 0);
 
 // Where each curve of a level lies, so that every block is alike: no block needs a bounds
 // check, a modulo or a partial store. Curves lie in slots, back to back:
