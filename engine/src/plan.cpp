@@ -216,7 +216,7 @@ int min_mask_block(int dim) {
 
 int one_level_block(int support, int dim, Precision precision) {
   // A mask of 7 to 10 taps reads 6 vec4s of 2-D points for the 8 vec4s of a block of 16, 8
-  // for 12 in a block of 24: on llvmpipe the single level of those masks ran 2-5 % faster in
+  // for 12 in a block of 24: on llvmpipe the single level of those masks ran 2-7 % faster in
   // blocks of 24 (12 in 4-D). Shorter masks gained nothing; longer ones, whose windows keep
   // more values live, and float64, twice the registers, ran slower (BENCHMARKS.md, entry 43).
   const bool wide = support >= 7 && support <= 10 && (dim == 2 || dim == 4);
@@ -349,10 +349,10 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   }
   const MaskWindow& w = plan.window;
   const auto align = static_cast<std::uint64_t>(w.alignment);
-  // Every curve's first block starts on a 64-byte line, and so does every block after it (a
-  // block of 8, 16 or 32 points is whole lines): lanes that began their stores mid-line made the
-  // fused steps 1.2x slower on llvmpipe (BENCHMARKS.md, entry 31). `line` points are whole
-  // vec4s too, so windows stay aligned.
+  // Every curve's first block starts on a 64-byte line, and so does every block after it (every
+  // block of the plan is whole lines, block * dim float32s a multiple of 16): lanes that began
+  // their stores mid-line made the fused steps 1.2x slower on llvmpipe (BENCHMARKS.md, entry 31).
+  // `line` points are whole vec4s too, so windows stay aligned.
   const std::uint64_t line = std::lcm(align, 64 / std::gcd(point_bytes, std::uint64_t{64}));
   const MaskStep& one = plan.steps[0];
   for (int level = 0; level <= levels; ++level) {
