@@ -29,7 +29,10 @@ void add_engine_options(CLI::App* command, EngineSettings& settings, std::string
   if (with_backend)
     command->add_option("--backend", backend, "vulkan (default) or cpu (the double reference)")
         ->check(CLI::IsMember({"vulkan", "cpu"}));
-  command->add_option("--precision", precision, "f32 (default) or f64 (needs shaderFloat64)")
+  command
+      ->add_option("--precision", precision,
+                   "f32 or f64 (needs shaderFloat64 on Vulkan); default f32 on Vulkan, f64 "
+                   "on the CPU reference (f32 there rounds its results to float32)")
       ->check(CLI::IsMember({"f32", "f64"}));
   command->add_option("--device", settings.device,
                       "device index or name substring (default: SUBDIV_DEVICE, else discrete, "
@@ -42,7 +45,9 @@ void add_engine_options(CLI::App* command, EngineSettings& settings, std::string
 void apply_engine_names(EngineSettings& settings, const std::string& backend,
                         const std::string& precision) {
   settings.backend = backend == "cpu" ? Backend::Cpu : Backend::Vulkan;
-  settings.precision = precision == "f64" ? Precision::F64 : Precision::F32;
+  // Unset, the precision is the backend's own: float32 on Vulkan, the reference's double on CPU.
+  const bool f64 = precision.empty() ? settings.backend == Backend::Cpu : precision == "f64";
+  settings.precision = f64 ? Precision::F64 : Precision::F32;
 }
 
 }  // namespace
@@ -61,7 +66,7 @@ int run_cli(int argc, char** argv) {
       "or run-time failure, 130/143 interrupted by SIGINT/SIGTERM.");
 
   RefineCommand refine;
-  std::string refine_backend = "vulkan", refine_precision = "f32", refine_format;
+  std::string refine_backend = "vulkan", refine_precision, refine_format;
   int refine_levels = 0;
   CLI::App* refine_app =
       app.add_subcommand("refine", "refine a JSON spec and write CSV, SVG, OBJ, NPY, PLY or raw");
@@ -117,7 +122,7 @@ int run_cli(int argc, char** argv) {
   app.add_subcommand("devices", "list the Vulkan devices and their key limits");
 
   DemoCommand demo;
-  std::string demo_backend = "vulkan", demo_precision = "f32";
+  std::string demo_backend = "vulkan", demo_precision;
   CLI::App* demo_app = app.add_subcommand(
       "demo", "refine every example spec; write a CSV and an SVG of each into ./out/");
   demo_app->add_option("--examples", demo.examples,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "float32_values.hpp"
 #include "host_error.hpp"
 #include "job.hpp"
 #include "number_format.hpp"
@@ -92,7 +93,7 @@ int run_demo(const DemoCommand& command, const char* program, std::FILE* out) {
   std::fprintf(out, "examples: %s\n", examples.string().c_str());
   std::fprintf(out, "device: %s\n", describe_backend(refiner).c_str());
   std::fflush(out);
-  const int digits = round_trip_digits(engine.precision, engine.backend);
+  const int digits = round_trip_digits(engine.precision);
   for (const fs::path& spec : specs) {
     const Job job = parse_spec_file(spec);
     check_size(job, engine.precision, engine.backend, false, limit.bytes, limit.source);
@@ -100,7 +101,9 @@ int run_demo(const DemoCommand& command, const char* program, std::FILE* out) {
     options.levels = job.levels;
     options.precision = engine.precision;
     options.memory_limit = limit.bytes;
-    const JobResult result = run_job(refiner, job, options);
+    JobResult result = run_job(refiner, job, options);
+    if (engine.backend == Backend::Cpu && engine.precision == Precision::F32)
+      round_to_float32(result);
     const fs::path stem = fs::path(command.out_dir) / spec.stem();
     write_one(job, result, fs::path(stem).concat(".csv"), Format::Csv, digits, out);
     write_one(job, result, fs::path(stem).concat(".svg"), Format::Svg, digits, out);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "input_file.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
 #include "subdiv/scheme.hpp"
@@ -24,6 +25,11 @@ struct Job {
   int levels = 0;
   CurveBatch curves;
   PieceBatch pieces;
+  // The files it reads: the spec first, then each points, batch or pieces file.
+  std::vector<InputFile> inputs;
+  // Per curve of an inline "curves" array, the field its points came from ("curves[2].points"
+  // or "curves[2].points_file (star.csv)"); empty for a batch of .npy files.
+  std::vector<std::string> curve_fields;
 
   int dim() const { return family == Family::Curves ? curves.dim : pieces.dim; }
   // The rounding growth per level of the scheme (for tolerances).

@@ -1,5 +1,5 @@
-// Numbers as text that reads back to the same value: 9 significant digits for float32 results,
-// 17 for float64 (and for the double-precision CPU backend).
+// Numbers as text that reads back to the same value: 9 significant digits for float32 results
+// (the CPU reference's rounded to float32 under f32), 17 for float64.
 #pragma once
 
 #include <cstdio>
@@ -9,9 +9,7 @@
 namespace subdiv::host {
 
 // Significant digits that round-trip results of this precision and backend.
-inline int round_trip_digits(Precision precision, Backend backend) {
-  return precision == Precision::F64 || backend == Backend::Cpu ? 17 : 9;
-}
+inline int round_trip_digits(Precision precision) { return precision == Precision::F64 ? 17 : 9; }
 
 // Writes x with `digits` significant digits ("%.*g"); returns the length.
 inline int format_number(char* buffer, std::size_t size, double x, int digits) {

@@ -86,8 +86,14 @@ std::vector<std::string> output_paths(const std::string& path, Format format, Fa
 }
 
 OutputFiles::OutputFiles(const std::string& path, Format format, Family family) {
-  for (const std::string& name : output_paths(path, format, family))
-    files_.push_back(std::make_unique<OutputFile>(name));
+  const std::vector<std::string> paths = output_paths(path, format, family);
+  // Checked before anything is opened: opening a FIFO waits for its reader.
+  if (paths.size() > 1 && target_kind(path) == TargetKind::Stream)
+    throw InputError("-o " + path + ": " + format_name(format) + " output of " +
+                     (family == Family::Curves ? "curves" : "pieces") + " is " +
+                     std::to_string(paths.size()) + " files (" + paths[1] +
+                     " beside it); a device, FIFO or socket takes only one: give a file name");
+  for (const std::string& name : paths) files_.push_back(std::make_unique<OutputFile>(name));
 }
 
 std::string OutputFiles::label(std::size_t i) const {

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "float32_values.hpp"
 #include "job.hpp"
 #include "number_format.hpp"
 #include "output_file.hpp"
@@ -121,7 +122,10 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
       throw InputError(std::string("--indexed: writes PLY meshes only, not ") +
                        format_name(format));
   }
+  // Before anything runs: no output may replace an input, and float32 takes only what it holds.
+  check_not_an_input(output_paths(command.output, format, job.family), job.inputs);
   const EngineSettings& engine = command.engine;
+  if (engine.precision == Precision::F32) check_float32_inputs(job);
   const MemoryLimit limit = resolve_memory_limit(engine.memory_limit);
   // SVG, OBJ and --all-levels hold the whole result; the other formats stream it within the
   // memory limit, and the engine says up front when a job cannot fit even in chunks.
@@ -154,21 +158,26 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   Refiner refiner = make_refiner(engine);
   options.max_chunk_points = command.chunk_points.value_or(default_chunk_points(refiner));
   NumberSettings numbers;
-  numbers.digits = round_trip_digits(engine.precision, engine.backend);
-  // The binary formats hold the numbers as the job computed them: the CPU reference in double.
-  numbers.precision = engine.backend == Backend::Cpu ? Precision::F64 : engine.precision;
+  numbers.digits = round_trip_digits(engine.precision);
+  numbers.precision = engine.precision;
+  // f32 from the CPU reference: its doubles rounded to float32, as the user asked.
+  const bool round = engine.backend == Backend::Cpu && engine.precision == Precision::F32;
   if (streamed) {
     const std::unique_ptr<ResultWriter> writer = make_result_writer(output, format, job, numbers);
     Progress progress(stderr, Progress::wanted(command.quiet, command.output == "-"));
     ProgressSink sink(*writer, progress);
-    stream_job(refiner, job, options, sink);
+    Float32Rounding rounding(sink);
+    stream_job(refiner, job, options, round ? static_cast<ResultSink&>(rounding) : sink);
     writer->finish();
     progress.finish();
   } else if (command.indexed) {
-    write_ply_indexed(output.stream(0), indexed_job(refiner, job, options), numbers.precision,
-                      output.label(0), job.bezier);
+    IndexedPieces mesh = indexed_job(refiner, job, options);
+    if (round) round_to_float32(mesh.coords);
+    write_ply_indexed(output.stream(0), mesh, numbers.precision, output.label(0), job.bezier);
   } else {
-    write_result(output, format, job, run_job(refiner, job, options), numbers, command.all_levels);
+    JobResult result = run_job(refiner, job, options);
+    if (round) round_to_float32(result);
+    write_result(output, format, job, result, numbers, command.all_levels);
   }
   check_validation(refiner);
   output.commit();

@@ -467,6 +467,32 @@ int parse_levels(const Field& root, Family family, const SpecOptions& options) {
   return *levels;
 }
 
+// The data files a checked spec names, and where each inline curve's points came from.
+void record_inputs(const nlohmann::json& root, const std::filesystem::path& base_dir, Job& job) {
+  const auto resolve = [&](const nlohmann::json& name) {
+    std::filesystem::path path(name.get<std::string>());
+    return path.is_relative() ? base_dir / path : path;
+  };
+  if (const auto curves = root.find("curves"); curves != root.end()) {
+    for (std::size_t c = 0; c < curves->size(); ++c) {
+      const nlohmann::json& curve = (*curves)[c];
+      const std::string field = "curves[" + std::to_string(c) + "]";
+      if (const auto file = curve.find("points_file"); file != curve.end()) {
+        job.inputs.push_back({field + ".points_file", resolve(*file)});
+        job.curve_fields.push_back(field + ".points_file (" + file->get<std::string>() + ")");
+      } else {
+        job.curve_fields.push_back(field + ".points");
+      }
+    }
+  }
+  if (const auto batch = root.find("batch"); batch != root.end())
+    for (const char* key : {"points", "offsets", "closed"})
+      if (const auto file = batch->find(key); file != batch->end())
+        job.inputs.push_back({std::string("batch.") + key, resolve(*file)});
+  if (const auto file = root.find("pieces_file"); file != root.end())
+    job.inputs.push_back({"pieces_file", resolve(*file)});
+}
+
 }  // namespace
 
 Job parse_spec_text(std::string_view text, const std::string& label,
@@ -545,12 +571,15 @@ Job parse_spec_text(std::string_view text, const std::string& label,
           root.member("pieces", "an array of pieces (or \"pieces_file\": a .npy file)"), job.ifs,
           job.bezier);
   }
+  record_inputs(document, base_dir, job);
   return job;
 }
 
 Job parse_spec_file(const std::filesystem::path& path, const SpecOptions& options) {
   const std::string text = read_text_file(path, "the spec");
-  return parse_spec_text(text, path.string(), path.parent_path(), options);
+  Job job = parse_spec_text(text, path.string(), path.parent_path(), options);
+  job.inputs.insert(job.inputs.begin(), InputFile{"the spec", path});
+  return job;
 }
 
 }  // namespace subdiv::host

@@ -512,11 +512,13 @@ TEST(BadInput, FailedRunKeepsTheOldOutputAndBadPathsFail) {
   EXPECT_EQ(names_in(dir), (std::vector<std::string>{"bad.json", "out.csv", "s.json"}));
 }
 
-// Starts the CLI without waiting for it; returns its pid.
-pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& cwd) {
+// Starts the CLI without waiting for it; returns its pid. `env`: NAME=VALUE settings added.
+pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& cwd,
+                std::vector<std::string> env = {}) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (::chdir(cwd.c_str()) != 0) ::_exit(126);
+    for (std::string& setting : env) ::putenv(setting.data());
     std::vector<std::string> copy = args;
     std::string program = SUBDIV_CLI;
     std::vector<char*> argv{program.data()};
@@ -528,14 +530,16 @@ pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& cwd) {
   return pid;
 }
 
-// A signal while a long job runs removes the temporary output and exits 128 + the signal.
+// A signal while a long job runs removes the temporary output and exits 128 + the signal. The
+// named temporary file (the fallback where O_TMPFILE is missing) is forced, to be seen.
 class Interrupted : public ::testing::TestWithParam<int> {};
 
 TEST_P(Interrupted, LeavesNoFile) {
   const fs::path dir = temp_dir();
   // 4 * 2^20 points: seconds of work, far longer than the wait for the temporary file.
   write_file(dir / "long.json", curve_spec(kCubic, "[[0,0],[1,0],[1,1],[0,1]]", true, 20));
-  const pid_t pid = spawn_cli({"refine", "long.json", "-o", "out.csv", "--backend", "cpu"}, dir);
+  const pid_t pid = spawn_cli({"refine", "long.json", "-o", "out.csv", "--backend", "cpu"}, dir,
+                              {"SUBDIV_NAMED_TEMP=1"});
   ASSERT_GT(pid, 0);
   bool started = false;
   for (int i = 0; i < 2000 && !started; ++i) {
@@ -722,13 +726,11 @@ for name in ['c', 't']:
   EXPECT_EQ(run.output, "c True True\noffsets True\nt True True\n");
 }
 
-INSTANTIATE_TEST_SUITE_P(Precisions, BinaryOutputs,
-                         ::testing::Values(Precise{"vulkan", "f32", "<f4"},
-                                           Precise{"vulkan", "f64", "<f8"},
-                                           Precise{"cpu", "f32", "<f8"}),
-                         [](const auto& info) {
-                           return std::string(info.param.backend) + "_" + info.param.precision;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Precisions, BinaryOutputs,
+    ::testing::Values(Precise{"vulkan", "f32", "<f4"}, Precise{"vulkan", "f64", "<f8"},
+                      Precise{"cpu", "f32", "<f4"}, Precise{"cpu", "f64", "<f8"}),
+    [](const auto& info) { return std::string(info.param.backend) + "_" + info.param.precision; });
 
 TEST(Formats, FormatOverridesTheExtension) {
   const fs::path dir = temp_dir();
@@ -805,7 +807,8 @@ TEST_P(InterruptedMultiFile, LeavesNoFile) {
   const fs::path dir = temp_dir();
   write_file(dir / "long.json", curve_spec(kCubic, "[[0,0],[1,0],[1,1],[0,1]]", true, 20));
   const std::string out = GetParam();
-  const pid_t pid = spawn_cli({"refine", "long.json", "-o", out, "--backend", "cpu"}, dir);
+  const pid_t pid = spawn_cli({"refine", "long.json", "-o", out, "--backend", "cpu"}, dir,
+                              {"SUBDIV_NAMED_TEMP=1"});
   ASSERT_GT(pid, 0);
   std::vector<std::string> temps{"." + out + ".tmp-"};
   if (out == "out.npy") temps.push_back(".out.offsets.npy.tmp-");
@@ -832,7 +835,8 @@ INSTANTIATE_TEST_SUITE_P(Outputs, InterruptedMultiFile,
 TEST(Formats, FailedRenameRemovesTheCompanions) {
   const fs::path dir = temp_dir();
   write_file(dir / "long.json", curve_spec(kCubic, "[[0,0],[1,0],[1,1],[0,1]]", true, 20));
-  const pid_t pid = spawn_cli({"refine", "long.json", "-o", "out.raw", "--backend", "cpu"}, dir);
+  const pid_t pid = spawn_cli({"refine", "long.json", "-o", "out.raw", "--backend", "cpu"}, dir,
+                              {"SUBDIV_NAMED_TEMP=1"});
   ASSERT_GT(pid, 0);
   const bool started = wait_for_files(dir, {".out.raw.tmp-", ".out.offsets.raw.tmp-"});
   fs::create_directory(dir / "out.raw");

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "plan.hpp"
+#include "result_range.hpp"
 #include "streamer.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
@@ -22,6 +23,63 @@ constexpr int kMaxLevels = 64;
 // Outputs over all levels from which a one-off mask job fuses levels on a CPU device,
 // where the fused pipeline's compile must be earned back (BENCHMARKS.md, entry 16).
 constexpr std::uint64_t kFuseMasksFrom = std::uint64_t{1} << 27;
+
+// Refining one curve (or root piece) alone to find where its values overflow, for an error
+// message, is worth it up to this many points of its last level.
+constexpr double kLocateOverflowPoints = 1 << 22;
+
+FirstLevel first_overflow_level(const MaskScheme& scheme, const CurveBatch& curves, int levels,
+                                Precision precision) {
+  return [&scheme, &curves, levels, precision](std::size_t c) {
+    if (static_cast<double>(curves.curve_size(c)) * std::ldexp(1.0, levels) > kLocateOverflowPoints)
+      return -1;
+    CurveBatch one;
+    one.dim = curves.dim;
+    one.add_curve(curves.curve(c), curves.closed[c] != 0);
+    const std::vector<CurveBatch> all = reference::refine_curves(scheme, one, levels, true);
+    for (int l = 1; l <= levels; ++l)
+      if (first_out_of_range(all[l].coords, largest_value(precision)) != std::size_t(-1)) return l;
+    return -1;
+  };
+}
+
+FirstLevel first_overflow_level(const IfsScheme& scheme, const PieceBatch& pieces, int levels,
+                                Precision precision) {
+  return [&scheme, &pieces, levels, precision](std::size_t root) {
+    if (std::pow(static_cast<double>(scheme.map_count()), levels) * scheme.tuple_size >
+        kLocateOverflowPoints)
+      return -1;
+    PieceBatch one;
+    one.dim = pieces.dim;
+    one.tuple_size = pieces.tuple_size;
+    const std::span<const double> piece = pieces.piece(root);
+    one.coords.assign(piece.begin(), piece.end());
+    const std::vector<PieceBatch> all = reference::refine_pieces(scheme, one, levels, true);
+    for (int l = 1; l <= levels; ++l)
+      if (first_out_of_range(all[l].coords, largest_value(precision)) != std::size_t(-1)) return l;
+    return -1;
+  };
+}
+
+// Every level a job returns, checked: the first returned is the input when all_levels is set.
+void check_levels(const CurveResult& result, const MaskScheme& scheme, const CurveBatch& curves,
+                  const RefineOptions& options) {
+  const int first = options.levels + 1 - static_cast<int>(result.levels.size());
+  for (std::size_t i = 0; i < result.levels.size(); ++i)
+    check_result_range(result.levels[i], first + static_cast<int>(i), options.precision,
+                       first_overflow_level(scheme, curves, options.levels, options.precision));
+}
+
+void check_levels(const PieceResult& result, const IfsScheme& scheme, const PieceBatch& pieces,
+                  const RefineOptions& options) {
+  const int first = options.levels + 1 - static_cast<int>(result.levels.size());
+  for (std::size_t i = 0; i < result.levels.size(); ++i) {
+    const std::uint64_t per_root =
+        pieces.piece_count() == 0 ? 1 : result.levels[i].piece_count() / pieces.piece_count();
+    check_result_range(result.levels[i], first + static_cast<int>(i), per_root, options.precision,
+                       first_overflow_level(scheme, pieces, options.levels, options.precision));
+  }
+}
 
 void check_options(const RefineOptions& options) {
   if (options.levels < 0 || options.levels > kMaxLevels)
@@ -173,9 +231,12 @@ class Refiner::Impl {
       plan_mask(scheme, curves, options.levels, Precision::F64, host_limits(options));
       CurveResult result;
       result.levels = reference::refine_curves(scheme, curves, options.levels, options.all_levels);
+      check_levels(result, scheme, curves, options);
       return result;
     }
-    return refine_on_device(scheme, curves, options, &PreparedJob::curves);
+    CurveResult result = refine_on_device(scheme, curves, options, &PreparedJob::curves);
+    check_levels(result, scheme, curves, options);
+    return result;
   }
 
   StreamReport stream(const MaskScheme& scheme, const CurveBatch& curves,
@@ -188,7 +249,10 @@ class Refiner::Impl {
     const StreamMemory memory = stream_memory(options, held);
     const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
     const MemoryReuse reuse(vulkan());
-    return run_curve_stream(plan, curves, options.levels, backend, sink);
+    RangeCheckingSink checked(
+        sink, options.levels, options.precision,
+        first_overflow_level(scheme, curves, options.levels, options.precision));
+    return run_curve_stream(plan, curves, options.levels, backend, checked);
   }
 
   // `repeated`: set up to run many times (Refiner::prepare), so fusion pays for its compile.
@@ -209,6 +273,7 @@ class Refiner::Impl {
   void check(const MaskScheme& scheme, const CurveBatch& curves, const RefineOptions& options) {
     check_options(options);
     check_batch(curves);
+    check_input_range(curves, options.precision);
     if (scheme.coefficients.empty()) throw InputError("scheme: the mask is empty");
     check_finite(scheme.coefficients, "scheme.mask");
     if (!options.allow_non_affine && !scheme.is_affine())
@@ -226,9 +291,12 @@ class Refiner::Impl {
       plan_ifs(scheme, pieces, options.levels, Precision::F64, host_limits(options));
       PieceResult result;
       result.levels = reference::refine_pieces(scheme, pieces, options.levels, options.all_levels);
+      check_levels(result, scheme, pieces, options);
       return result;
     }
-    return refine_on_device(scheme, pieces, options, &PreparedJob::pieces);
+    PieceResult result = refine_on_device(scheme, pieces, options, &PreparedJob::pieces);
+    check_levels(result, scheme, pieces, options);
+    return result;
   }
 
   StreamReport stream(const IfsScheme& scheme, const PieceBatch& pieces,
@@ -241,7 +309,10 @@ class Refiner::Impl {
     const StreamMemory memory = stream_memory(options, held);
     const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
     const MemoryReuse reuse(vulkan());
-    return run_piece_stream(plan, pieces, options.levels, backend, sink);
+    RangeCheckingSink checked(
+        sink, options.levels, options.precision,
+        first_overflow_level(scheme, pieces, options.levels, options.precision));
+    return run_piece_stream(plan, pieces, options.levels, backend, checked);
   }
 
   // `repeated`: set up to run many times (Refiner::prepare), so fusion pays for its compile.
@@ -295,6 +366,7 @@ class Refiner::Impl {
       throw InputError("indexed: an indexed mesh holds the last level only, not all levels");
     scheme.validate();
     check_batch(scheme, pieces);
+    check_input_range(pieces, options.precision);
     if (!options.allow_non_affine && !scheme.is_affine())
       throw InputError("scheme: " + scheme.name +
                        " is not affine (every row must sum to 1); use --allow-non-affine to "
@@ -638,7 +710,18 @@ PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
 
 IndexedPieces Refiner::refine_indexed(const IfsScheme& scheme, const PieceBatch& pieces,
                                       const RefineOptions& options) {
-  return impl_->refine_indexed(scheme, pieces, options);
+  IndexedPieces mesh = impl_->refine_indexed(scheme, pieces, options);
+  // Its points, one row per point, checked as a level of pieces of one point.
+  PieceBatch points;
+  points.dim = mesh.dim;
+  points.tuple_size = 1;
+  points.coords = std::move(mesh.coords);
+  const std::uint64_t per_root =
+      pieces.piece_count() == 0 ? 1 : points.piece_count() / pieces.piece_count();
+  check_result_range(points, options.levels, per_root, options.precision,
+                     first_overflow_level(scheme, pieces, options.levels, options.precision));
+  mesh.coords = std::move(points.coords);
+  return mesh;
 }
 
 StreamReport Refiner::stream(const MaskScheme& scheme, const CurveBatch& curves,
