@@ -122,8 +122,9 @@ TEST_F(GpuTest, IfsOutputTooLargeIsRefusedWithTheSizeItNeeds) {
   }
 }
 
-// The indexed mesh holds each parent's distinct new points once; indexing it gives back the
-// pieces refine() returns, bit for bit (the same sums), and the reference's within tolerance.
+// The indexed mesh holds each parent's distinct new points once (the matrix form's identical
+// rows are one point); indexing it gives back the pieces refine() returns, bit for bit (the
+// same sums), and the reference's within tolerance.
 TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
   const std::uint64_t seed = fresh_seed();
   SCOPED_TRACE(seed_note(seed));
@@ -131,8 +132,11 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
   RefinerOptions cpu_options;
   cpu_options.backend = Backend::Cpu;
   Refiner cpu(cpu_options);
-  for (const IfsScheme& scheme : {IfsScheme::four_thirds(true), IfsScheme::sierpinski(),
-                                  IfsScheme::four_thirds(false), IfsScheme::bezier(3)})
+  // Distinct rows: the triangle's 3 corners and 3 midpoints; the four maps' 9 in either form;
+  // the cubic halves share the curve's point at 1/2.
+  for (const auto& [scheme, distinct] :
+       {std::pair{IfsScheme::four_thirds(true), 9}, std::pair{IfsScheme::sierpinski(), 6},
+        std::pair{IfsScheme::four_thirds(false), 9}, std::pair{IfsScheme::bezier(3), 7}})
     for (const int dim : {1, 2, 3}) {
       SCOPED_TRACE(scheme.name + ", dim " + std::to_string(dim));
       const PieceBatch input = random_pieces(rng, dim, scheme.tuple_size, 3, 0.5, 2.0);
@@ -142,7 +146,7 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
       ScopedEnv unfused("SUBDIV_FUSE_IFS", "0");
       const PieceBatch pieces = gpu().refine(scheme, input, options).last();
       const IndexedPieces mesh = gpu().refine_indexed(scheme, input, options);
-      ASSERT_EQ(mesh.rows, scheme.row_count());
+      ASSERT_EQ(mesh.rows, distinct);
       ASSERT_EQ(mesh.piece_count(), pieces.piece_count());
       const auto r = static_cast<std::size_t>(scheme.tuple_size);
       const auto d = static_cast<std::size_t>(dim);
@@ -154,10 +158,13 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
                          mesh.coords[mesh.vertex(t, v) * d + c];
       EXPECT_EQ(differing, 0u);
       EXPECT_EQ(mesh.pieces().coords, pieces.coords);  // the same look-up, spelt out
-      const IndexedPieces reference = reference::refine_indexed(scheme, input, options.levels);
-      EXPECT_LE(max_abs_diff(mesh.coords, reference.coords),
+      const PieceBatch reference = reference::refine_pieces(scheme, input, options.levels).back();
+      EXPECT_LE(max_abs_diff(mesh.pieces().coords, reference.coords),
                 tolerance(Precision::F32, options.levels, scheme.growth(), max_abs(input.coords)));
-      EXPECT_EQ(cpu.refine_indexed(scheme, input, options).coords, reference.coords);
+      const IndexedPieces on_cpu = cpu.refine_indexed(scheme, input, options);
+      EXPECT_EQ(on_cpu.rows, distinct);
+      EXPECT_EQ(on_cpu.maps, mesh.maps);
+      EXPECT_EQ(on_cpu.pieces().coords, reference.coords);
     }
   // Fused: the last level from two levels up, with the two-level scheme, on both backends.
   {
@@ -206,6 +213,11 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
     ScopedEnv unfused("SUBDIV_FUSE_IFS", "0");
     EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(true), tri, options).coords.size(),
               16u * 9 * 2);
+    // The matrix form's 12 rows hold 9 distinct points too; Sierpinski's 9 rows hold 6.
+    EXPECT_EQ(gpu().refine_indexed(IfsScheme::four_thirds(false), tri, options).coords.size(),
+              16u * 9 * 2);
+    EXPECT_EQ(gpu().refine_indexed(IfsScheme::sierpinski(), tri, options).coords.size(),
+              9u * 6 * 2);
   }
   // Fused, the last level's points per piece of level 1: fewer still than 9 per parent.
   ScopedEnv fused("SUBDIV_FUSE_IFS", "1");

@@ -1,6 +1,7 @@
 // The Refiner: checks a job, plans it, and runs it on the CPU reference or the Vulkan backend.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
@@ -59,6 +60,32 @@ void check_batch(const IfsScheme& scheme, const PieceBatch& b) {
   if (b.coords.size() % (static_cast<std::size_t>(b.tuple_size) * b.dim) != 0)
     throw InputError("pieces: the coordinates do not make whole pieces");
   check_finite(b.coords, "pieces");
+}
+
+// An indexed mesh shares every point a parent's rows make twice: bit-identical rows (the matrix
+// form repeats each shared corner) become one row, computed once; the pieces are the same sums.
+IfsScheme distinct_rows(const IfsScheme& scheme) {
+  scheme.validate();
+  const auto r = static_cast<std::size_t>(scheme.tuple_size);
+  IfsScheme out;
+  out.tuple_size = scheme.tuple_size;
+  out.name = scheme.name;
+  for (const std::vector<int>& map : scheme.maps) {
+    std::vector<int> list;
+    for (const int q : map) {
+      const auto row = scheme.rows.begin() + static_cast<std::ptrdiff_t>(q * r);
+      std::size_t found = 0;
+      while (found * r < out.rows.size() &&
+             !std::equal(row, row + static_cast<std::ptrdiff_t>(r),
+                         out.rows.begin() + static_cast<std::ptrdiff_t>(found * r)))
+        ++found;
+      if (found * r == out.rows.size())
+        out.rows.insert(out.rows.end(), row, row + static_cast<std::ptrdiff_t>(r));
+      list.push_back(static_cast<int>(found));
+    }
+    out.maps.push_back(std::move(list));
+  }
+  return out;
 }
 
 // The CPU backend plans too: the same size and capacity checks as on a device.
@@ -638,7 +665,7 @@ PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
 
 IndexedPieces Refiner::refine_indexed(const IfsScheme& scheme, const PieceBatch& pieces,
                                       const RefineOptions& options) {
-  return impl_->refine_indexed(scheme, pieces, options);
+  return impl_->refine_indexed(distinct_rows(scheme), pieces, options);
 }
 
 StreamReport Refiner::stream(const MaskScheme& scheme, const CurveBatch& curves,
@@ -658,7 +685,7 @@ PreparedJob Refiner::prepare(const MaskScheme& scheme, const CurveBatch& curves,
 
 PreparedJob Refiner::prepare(const IfsScheme& scheme, const PieceBatch& pieces,
                              const RefineOptions& options) {
-  return impl_->prepare(scheme, pieces, options);
+  return impl_->prepare(options.indexed ? distinct_rows(scheme) : scheme, pieces, options);
 }
 
 std::vector<DeviceCeiling> Refiner::measure_ceilings(std::uint64_t bytes, int runs) {
@@ -683,7 +710,7 @@ JobSummary Refiner::summarize(const MaskScheme& scheme, const CurveBatch& curves
 
 JobSummary Refiner::summarize(const IfsScheme& scheme, const PieceBatch& pieces,
                               const RefineOptions& options) {
-  return impl_->summarize(scheme, pieces, options);
+  return impl_->summarize(options.indexed ? distinct_rows(scheme) : scheme, pieces, options);
 }
 
 RunTiming Refiner::last_timing() const { return impl_->last_timing(); }
