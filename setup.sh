@@ -10,7 +10,8 @@ case "$mode" in demo|test|build) ;; *) echo "usage: $0 demo|test|build" >&2; exi
 
 packages=(cmake g++ make pkg-config libvulkan-dev mesa-vulkan-drivers glslang-tools libglm-dev
           libvulkan-volk-dev libgtest-dev libcli11-dev nlohmann-json3-dev
-          vulkan-validationlayers libbenchmark-dev python3-numpy python3-scipy)
+          vulkan-validationlayers libbenchmark-dev python3-numpy python3-scipy
+          python3-meshio assimp-utils)  # the last two read our meshes in the tests
 [ "${CI:-}" = true ] && packages+=(clang-format)
 missing=()
 for p in "${packages[@]}"; do

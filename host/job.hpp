@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "piece_kind.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
 #include "subdiv/scheme.hpp"
@@ -18,9 +19,10 @@ enum class Family { Curves, Pieces };
 struct Job {
   std::string label;  // the spec file as given, for messages
   Family family = Family::Curves;
-  MaskScheme mask;      // Family::Curves
-  IfsScheme ifs;        // Family::Pieces
-  bool bezier = false;  // the pieces are Bezier control polygons (drawn as curves)
+  MaskScheme mask;                       // Family::Curves
+  IfsScheme ifs;                         // Family::Pieces
+  bool bezier = false;                   // the pieces are Bezier control polygons (drawn as curves)
+  PieceKind piece = PieceKind::Polygon;  // what a piece is, for OBJ, PLY and SVG (spec "piece")
   int levels = 0;
   CurveBatch curves;
   PieceBatch pieces;

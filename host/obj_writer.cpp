@@ -89,17 +89,14 @@ void write_obj(std::FILE* out, const Job& job, const JobResult& result, int digi
   ids.reserve(points);
   for (std::size_t i = 0; i < points; ++i)
     ids.push_back(welder.index(&batch.coords[i * static_cast<std::size_t>(dim)]));
+  const std::vector<PieceElement> elements = piece_elements(job.piece, batch.tuple_size);
   std::vector<std::uint64_t> element;
-  for (std::size_t t = 0; t < batch.piece_count(); ++t) {
-    element.assign(ids.begin() + static_cast<std::ptrdiff_t>(t * r),
-                   ids.begin() + static_cast<std::ptrdiff_t>(t * r + r));
-    if (r == 3 && !job.bezier) {
-      put_element(out, 'f', element);
-    } else {
-      if (!job.bezier) element.push_back(element.front());
-      put_element(out, 'l', element);
+  for (std::size_t t = 0; t < batch.piece_count(); ++t)
+    for (const PieceElement& e : elements) {
+      element.clear();
+      for (const int v : e.vertices) element.push_back(ids[t * r + static_cast<std::size_t>(v)]);
+      put_element(out, e.face ? 'f' : 'l', element);
     }
-  }
 }
 
 }  // namespace subdiv::host

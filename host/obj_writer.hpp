@@ -1,7 +1,8 @@
 // Wavefront OBJ output of the last level: vertices welded (bit-identical coordinates share one
-// "v"), then triangles (r = 3) as faces "f", other tuples as polylines "l" (closed for IFS
-// pieces, open for Bezier control polygons), curves as polylines (closed curves return to their
-// first vertex). 1-D and 2-D points get z = 0; a 4-D point's w is dropped (a comment says so).
+// "v"), then each piece as its PieceKind's elements (piece_kind.hpp): a polygon one face "f" (a
+// line "l" for r = 2), a tetrahedron four triangles "f", a polyline (Bezier control polygons)
+// one open line "l"; curves as lines (closed curves return to their first vertex). 1-D and
+// 2-D points get z = 0; a 4-D point's w is dropped (a comment says so).
 #pragma once
 
 #include <cstdio>

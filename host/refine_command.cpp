@@ -166,7 +166,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
     progress.finish();
   } else if (command.indexed) {
     write_ply_indexed(output.stream(0), indexed_job(refiner, job, options), numbers.precision,
-                      output.label(0), job.bezier);
+                      output.label(0), job.piece);
   } else {
     write_result(output, format, job, run_job(refiner, job, options), numbers, command.all_levels);
   }

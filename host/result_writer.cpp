@@ -60,7 +60,7 @@ class PlyResultWriter : public ResultWriter {
                               ? ply_curves_layout(layout.points, layout.dim, layout.offsets,
                                                   job_.curves.closed, precision_)
                               : ply_pieces_layout(layout.pieces, layout.tuple_size, layout.dim,
-                                                  job_.bezier, precision_);
+                                                  job_.piece, precision_);
     writer_.emplace(files_.stream(0), ply, files_.label(0));
   }
   void write(std::span<const double> coords) override { writer_->write_vertices(coords); }
@@ -68,7 +68,7 @@ class PlyResultWriter : public ResultWriter {
     if (layout_.tuple_size == 0)
       write_ply_curve_edges(*writer_, layout_.offsets, job_.curves.closed);
     else
-      write_ply_piece_elements(*writer_, layout_.pieces, layout_.tuple_size, job_.bezier);
+      write_ply_piece_elements(*writer_, layout_.pieces, layout_.tuple_size, job_.piece);
     writer_->finish();
   }
 

@@ -486,9 +486,9 @@ Job parse_spec_text(std::string_view text, const std::string& label,
     throw InputError(one_line(label + ": " + message + " (numbers must be finite)"));
   }
   const Field root(document, label);
-  root.expect_object(
-      {"version", "description", "scheme", "levels", "curves", "batch", "pieces", "pieces_file"},
-      "a spec");
+  root.expect_object({"version", "description", "scheme", "levels", "curves", "batch", "pieces",
+                      "pieces_file", "piece"},
+                     "a spec");
   if (const auto version = root.optional_member("version")) {
     if (!version->json().is_number_integer() || version->json().get<std::int64_t>() != 1)
       version->fail_expected("1 (the only spec version)");
@@ -523,7 +523,7 @@ Job parse_spec_text(std::string_view text, const std::string& label,
     return root.has(file_key);
   };
   if (job.family == Family::Curves) {
-    for (const char* key : {"pieces", "pieces_file"})
+    for (const char* key : {"pieces", "pieces_file", "piece"})
       if (const auto field = root.optional_member(key))
         field->fail("not used by a curve scheme (\"" + type +
                     "\"); curves go under \"curves\" or \"batch\"");
@@ -544,6 +544,9 @@ Job parse_spec_text(std::string_view text, const std::string& label,
       job.pieces = parse_pieces(
           root.member("pieces", "an array of pieces (or \"pieces_file\": a .npy file)"), job.ifs,
           job.bezier);
+    const auto piece = root.optional_member("piece");
+    job.piece = piece ? parse_piece_kind(*piece, job.ifs.tuple_size)
+                      : default_piece_kind(job.bezier, job.ifs.tuple_size, job.pieces.dim);
   }
   return job;
 }

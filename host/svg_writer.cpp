@@ -91,7 +91,7 @@ std::string escape(const std::string& text) {
 // Stroke styles in user units: `px` is the size of one output pixel in the viewBox's units, so
 // lines keep their pixel widths whatever the data's scale (no reliance on vector-effect).
 struct Styles {
-  std::string faint, bold, fill, fill_outlined, translucent;
+  std::string faint, bold, fill, fill_outlined, translucent, edges;
 };
 
 Styles make_styles(double px) {
@@ -109,6 +109,8 @@ Styles make_styles(double px) {
   s.fill_outlined = "fill=\"#2e86c1\" fill-opacity=\"0.35\" stroke=\"#1b4f72\" stroke-width=\"" +
                     n(0.6 * px) + "\"";
   s.translucent = "fill=\"#2e86c1\" fill-opacity=\"0.25\" stroke=\"none\"";
+  s.edges = "fill=\"none\" stroke=\"#1b4f72\" stroke-width=\"" + n(0.6 * px) +
+            "\" stroke-linejoin=\"round\"";
   return s;
 }
 
@@ -225,22 +227,38 @@ void write_pieces(std::FILE* out, const Job& job, const PieceBatch& refined) {
     svg.text(closed ? "Z\n" : "\n");
   };
 
-  const bool closed = !job.bezier && r > 2;
-  path(job.pieces, styles.faint,
-       [&](const PieceBatch& b, std::size_t t) { outline(b, t, closed); });
-  if (job.bezier || r == 2 || (r > 4) || (r == 4 && dim < 3)) {
-    const std::string& style = job.bezier || r == 2 ? styles.bold : styles.fill_outlined;
-    path(refined, style, [&](const PieceBatch& b, std::size_t t) { outline(b, t, closed); });
-  } else if (r == 3) {
-    path(refined, styles.fill, [&](const PieceBatch& b, std::size_t t) { outline(b, t, true); });
-  } else {  // r == 4 in 3-D or 4-D: a tetrahedron's four faces, translucent
+  // The root faint: its outline, or a tetrahedron's six edges.
+  const bool closed = job.piece != PieceKind::Polyline && r > 2;
+  const auto edges = [&](const PieceBatch& b, std::size_t t) {
+    // 0-1-2-0-3-1 and 2-3: each of the six edges once.
+    polyline(b, t, {0, 1, 2, 0, 3, 1}, false);
+    polyline(b, t, {2, 3}, false);
+    svg.text("\n");
+  };
+  if (job.piece == PieceKind::Tetrahedron)
+    path(job.pieces, styles.faint, edges);
+  else
+    path(job.pieces, styles.faint,
+         [&](const PieceBatch& b, std::size_t t) { outline(b, t, closed); });
+  if (job.piece == PieceKind::Polyline || r == 2) {
+    path(refined, styles.bold, [&](const PieceBatch& b, std::size_t t) { outline(b, t, closed); });
+  } else if (job.piece == PieceKind::Tetrahedron) {
+    // Four translucent faces, and the six edges over them.
     path(refined, styles.translucent, [&](const PieceBatch& b, std::size_t t) {
-      polyline(b, t, {0, 1, 2}, true);
-      polyline(b, t, {0, 1, 3}, true);
-      polyline(b, t, {0, 2, 3}, true);
-      polyline(b, t, {1, 2, 3}, true);
+      for (const PieceElement& face : piece_elements(PieceKind::Tetrahedron, 4))
+        polyline(
+            b, t,
+            {static_cast<std::size_t>(face.vertices[0]), static_cast<std::size_t>(face.vertices[1]),
+             static_cast<std::size_t>(face.vertices[2])},
+            true);
       svg.text("\n");
     });
+    path(refined, styles.edges, edges);
+  } else if (r == 3) {
+    path(refined, styles.fill, [&](const PieceBatch& b, std::size_t t) { outline(b, t, true); });
+  } else {
+    path(refined, styles.fill_outlined,
+         [&](const PieceBatch& b, std::size_t t) { outline(b, t, true); });
   }
   svg.text("</svg>\n");
 }

@@ -62,3 +62,10 @@ endforeach()
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
          -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES RUN_SERIAL TRUE)
+
+# Our PLY files read back by meshio (python3-meshio) and assimp (assimp-utils), as users open
+# them: curves, Bezier pieces, tetrahedra and an indexed mesh.
+add_test(NAME ply_readers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ply_readers.py
+         $<TARGET_FILE:subdiv> ${PROJECT_SOURCE_DIR}/examples
+         ${PROJECT_BINARY_DIR}/Testing/ply-readers)
+set_tests_properties(ply_readers PROPERTIES ENVIRONMENT SUBDIV_VALIDATION=1)

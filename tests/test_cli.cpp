@@ -367,7 +367,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{R"({"scheme": {"type": "chaikin"}, "levels": 2, "curvs": []})",
                {},
                "spec.json: curvs: unknown field in a spec; allowed: version, description, scheme, "
-               "levels, curves, batch, pieces, pieces_file"},
+               "levels, curves, batch, pieces, pieces_file, piece"},
         BadRun{curve_spec(kCubic, "[[0,0],[1,1],[2,2],[3]]", true, 1),
                {},
                "spec.json: curves[0].points[3]: expected 2 numbers, got 1 (points have the "
@@ -638,11 +638,10 @@ TEST_P(BinaryOutputs, PlyHoldsTheCsvPoints) {
       "comment subdiv curves: 2 curves, dim 2\nelement vertex 43\n"
       "property " +
       scalar + " x\nproperty " + scalar + " y\nproperty " + scalar +
-      " z\nelement edge 42\nproperty int vertex1\n"
-      "property int vertex2\nend_header\n";
+      " z\nelement face 42\nproperty list uchar int vertex_indices\nend_header\n";
   ASSERT_EQ(ply.substr(0, header.size()), header);
   const std::size_t size = f64 ? 8 : 4;
-  ASSERT_EQ(ply.size(), header.size() + 43 * 3 * size + 42 * 2 * 4);
+  ASSERT_EQ(ply.size(), header.size() + 43 * 3 * size + 42 * (1 + 2 * 4));  // segments: 2-faces
   const std::vector<std::string> rows = lines_of(read_file(dir / "out.csv"));
   ASSERT_EQ(rows.size(), 44u);
   for (std::size_t i = 0; i < 43; ++i) {
@@ -668,7 +667,8 @@ TEST_P(BinaryOutputs, PlyHoldsTheCsvPoints) {
   }
   // The first edges join consecutive points; the closed curve's last edge returns to its start.
   std::int32_t edge[2];
-  std::memcpy(edge, ply.data() + header.size() + 43 * 3 * size, 8);
+  EXPECT_EQ(ply[header.size() + 43 * 3 * size], 2);
+  std::memcpy(edge, ply.data() + header.size() + 43 * 3 * size + 1, 8);
   EXPECT_EQ(edge[0], 0);
   EXPECT_EQ(edge[1], 1);
   std::memcpy(edge, ply.data() + ply.size() - 8, 8);

@@ -705,7 +705,9 @@ class BodyReader {
   std::size_t pos_ = 0;
 };
 
-TEST(Ply, CurvesAsVerticesAndEdges) {
+// Segments are faces of 2 vertices: meshio and assimp read those as lines (and refuse an
+// "element edge"; tests/ply_readers.py reads our files with both).
+TEST(Ply, CurvesAsVerticesAndSegments) {
   CurveBatch batch;
   batch.dim = 2;
   batch.add_curve(std::vector{0.0, 0.0, 1.0, 0.5, 2.0, 0.25}, false);  // 2 edges
@@ -717,10 +719,10 @@ TEST(Ply, CurvesAsVerticesAndEdges) {
   write_with(path, [&](std::FILE* f) { write_ply_curves(f, batch, Precision::F32, "c.ply"); });
   const Ply ply = parse_ply(read_file(path));
   EXPECT_EQ(ply.header,
-            (std::vector<std::string>{
-                "ply", "format binary_little_endian 1.0", "comment subdiv curves: 4 curves, dim 2",
-                "element vertex 9", "property float x", "property float y", "property float z",
-                "element edge 6", "property int vertex1", "property int vertex2"}));
+            (std::vector<std::string>{"ply", "format binary_little_endian 1.0",
+                                      "comment subdiv curves: 4 curves, dim 2", "element vertex 9",
+                                      "property float x", "property float y", "property float z",
+                                      "element face 6", "property list uchar int vertex_indices"}));
   BodyReader body(ply.body);
   for (std::size_t i = 0; i < 9; ++i) {
     EXPECT_EQ(body.next<float>(), static_cast<float>(batch.coords[2 * i]));
@@ -730,6 +732,7 @@ TEST(Ply, CurvesAsVerticesAndEdges) {
   const std::vector<std::array<std::int32_t, 2>> edges{{0, 1}, {1, 2}, {3, 4},
                                                        {4, 5}, {5, 3}, {7, 8}};
   for (const auto& e : edges) {
+    EXPECT_EQ(body.next<std::uint8_t>(), 2);
     EXPECT_EQ(body.next<std::int32_t>(), e[0]);
     EXPECT_EQ(body.next<std::int32_t>(), e[1]);
   }
@@ -747,12 +750,14 @@ TEST(Ply, IndexedMeshSharesItsVertices) {
   const fs::path path = temp_dir() / "m.ply";
   write_with(path, [&](std::FILE* f) { write_ply_indexed(f, mesh, Precision::F32, "m.ply"); });
   const Ply ply = parse_ply(read_file(path));
-  EXPECT_EQ(ply.header,
-            (std::vector<std::string>{
-                "ply", "format binary_little_endian 1.0",
-                "comment subdiv indexed mesh: 8 pieces of 3 points over 9 points per parent, dim 2",
-                "element vertex 18", "property float x", "property float y", "property float z",
-                "element face 8", "property list uchar int vertex_indices"}));
+  EXPECT_EQ(
+      ply.header,
+      (std::vector<std::string>{
+          "ply", "format binary_little_endian 1.0",
+          "comment subdiv indexed mesh: 8 pieces of 3 points (polygon) over 9 points per parent, "
+          "dim 2",
+          "element vertex 18", "property float x", "property float y", "property float z",
+          "element face 8", "property list uchar int vertex_indices"}));
   BodyReader body(ply.body);
   for (int i = 0; i < 18; ++i) {
     EXPECT_EQ(body.next<float>(), 1.0f * i);
@@ -774,11 +779,11 @@ TEST(Ply, TrianglesAsFacesWithW) {
   write_with(path, [&](std::FILE* f) { write_ply_pieces(f, pieces, Precision::F64, "t.ply"); });
   const Ply ply = parse_ply(read_file(path));
   EXPECT_EQ(ply.header,
-            (std::vector<std::string>{"ply", "format binary_little_endian 1.0",
-                                      "comment subdiv pieces: 5 pieces of 3 points, dim 4",
-                                      "element vertex 15", "property double x", "property double y",
-                                      "property double z", "property double w", "element face 5",
-                                      "property list uchar int vertex_indices"}));
+            (std::vector<std::string>{
+                "ply", "format binary_little_endian 1.0",
+                "comment subdiv pieces: 5 pieces of 3 points (polygon), dim 4", "element vertex 15",
+                "property double x", "property double y", "property double z", "property double w",
+                "element face 5", "property list uchar int vertex_indices"}));
   BodyReader body(ply.body);
   for (double v : pieces.coords) EXPECT_EQ(body.next<double>(), v);
   for (std::int32_t t = 0; t < 5; ++t) {
@@ -788,30 +793,38 @@ TEST(Ply, TrianglesAsFacesWithW) {
   EXPECT_TRUE(body.done());
 }
 
-TEST(Ply, OtherTuplesAsEdges) {
+// Pieces of 4 points as each kind: a polygon is one face of 4, a polyline 3 segments, a
+// tetrahedron 4 triangles wound outwards.
+TEST(Ply, TuplesAsTheirPieceKind) {
   std::mt19937_64 rng(subdiv::test::fresh_seed());
   const PieceBatch quads = subdiv::test::random_pieces(rng, 1, 4, 2);
-  for (bool bezier : {false, true}) {
+  using subdiv::host::PieceKind;
+  const std::vector<std::vector<std::int32_t>> polygon{{0, 1, 2, 3}},
+      polyline{{0, 1}, {1, 2}, {2, 3}}, tetrahedron{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  for (const auto& [kind, faces] :
+       {std::pair{PieceKind::Polygon, polygon}, std::pair{PieceKind::Polyline, polyline},
+        std::pair{PieceKind::Tetrahedron, tetrahedron}}) {
+    SCOPED_TRACE(subdiv::host::piece_kind_name(kind));
     const fs::path path = temp_dir() / "q.ply";
     write_with(path,
-               [&](std::FILE* f) { write_ply_pieces(f, quads, Precision::F32, "q.ply", bezier); });
+               [&](std::FILE* f) { write_ply_pieces(f, quads, Precision::F32, "q.ply", kind); });
     const Ply ply = parse_ply(read_file(path));
-    const int edges = bezier ? 6 : 8;
+    EXPECT_EQ(ply.header[2], std::string("comment subdiv pieces: 2 pieces of 4 points (") +
+                                 subdiv::host::piece_kind_name(kind) + "), dim 1");
     EXPECT_EQ(ply.header[3], "element vertex 8");
-    EXPECT_EQ(ply.header[7], "element edge " + std::to_string(edges));
-    EXPECT_EQ(ply.header.size(), 10u);
+    EXPECT_EQ(ply.header[7], "element face " + std::to_string(2 * faces.size()));
+    EXPECT_EQ(ply.header.size(), 9u);
     BodyReader body(ply.body);
     for (double v : quads.coords) {
       EXPECT_EQ(body.next<float>(), static_cast<float>(v));
       EXPECT_EQ(body.next<float>(), 0.0f);  // y
       EXPECT_EQ(body.next<float>(), 0.0f);  // z
     }
-    for (std::int32_t t = 0; t < 2; ++t) {
-      for (std::int32_t v = 0; v < (bezier ? 3 : 4); ++v) {
-        EXPECT_EQ(body.next<std::int32_t>(), 4 * t + v);
-        EXPECT_EQ(body.next<std::int32_t>(), 4 * t + (v + 1) % 4);
+    for (std::int32_t t = 0; t < 2; ++t)
+      for (const std::vector<std::int32_t>& face : faces) {
+        EXPECT_EQ(body.next<std::uint8_t>(), face.size());
+        for (const std::int32_t v : face) EXPECT_EQ(body.next<std::int32_t>(), 4 * t + v);
       }
-    }
     EXPECT_TRUE(body.done());
   }
 }
@@ -822,17 +835,21 @@ TEST(Ply, WriterChecksOrderAndCounts) {
     PlyLayout layout;
     layout.vertices = 2;
     layout.dim = 2;
-    layout.edges = 1;
+    layout.faces = 1;
+    layout.face_indices = 2;
     PlyWriter w(f, layout, "w.ply");
-    EXPECT_THROW(w.write_edge(0, 1), std::logic_error);  // before the vertices
+    EXPECT_THROW(w.write_segment(0, 1), std::logic_error);  // before the vertices
     w.write_vertices(std::vector{1.0, 2.0, 3.0, 4.0});
-    EXPECT_THROW(w.write_edge(0, 2), std::logic_error);  // index out of range
-    EXPECT_THROW(w.finish(), std::logic_error);          // the edge is missing
-    w.write_edge(1, 0);
+    EXPECT_THROW(w.write_segment(0, 2), std::logic_error);  // index out of range
+    const std::uint64_t three[3] = {0, 1, 0};
+    EXPECT_THROW(w.write_face(three), std::logic_error);  // more indices than promised
+    EXPECT_THROW(w.finish(), std::logic_error);           // the segment is missing
+    w.write_segment(1, 0);
     w.finish();
+    EXPECT_EQ(layout.body_bytes(), 2u * 12 + 9);
   });
-  // The header, 2 vertices of 3 floats and one edge of 2 ints.
-  EXPECT_EQ(fs::file_size(path), read_file(path).find("end_header\n") + 11 + 2 * 12 + 8);
+  // The header, 2 vertices of 3 floats and one face of a uchar and 2 ints.
+  EXPECT_EQ(fs::file_size(path), read_file(path).find("end_header\n") + 11 + 2 * 12 + 9);
   PlyLayout huge;
   huge.vertices = std::uint64_t{1} << 33;
   EXPECT_EQ(error_of([&] { PlyWriter w(stdout, huge, "h.ply"); }),

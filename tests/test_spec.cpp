@@ -260,7 +260,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "degree"},
         BadSpec{R"({"scheme": {"type": "chaikin"}, "levels": 2, "curve": []})",
                 "spec.json: curve: unknown field in a spec; allowed: version, description, "
-                "scheme, levels, curves, batch, pieces, pieces_file"},
+                "scheme, levels, curves, batch, pieces, pieces_file, piece"},
         BadSpec{
             curve_spec(kBsp, R"("curves": [{"points": [[0,0],[1,1],[2,2],[3,3]], "close": true}])"),
             "spec.json: curves[0].close: unknown field in a curve; allowed: closed, points, "
