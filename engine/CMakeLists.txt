@@ -8,6 +8,8 @@ target_include_directories(engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(engine PRIVATE src ${PROJECT_SOURCE_DIR}/shaders)
+# The public headers are C++20: a project that links subdiv::engine gets it without asking.
+target_compile_features(engine PUBLIC cxx_std_20)
 target_compile_definitions(engine PRIVATE SUBDIV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(engine
   PRIVATE $<BUILD_INTERFACE:subdiv_volk> $<BUILD_INTERFACE:glm::glm>

@@ -26,4 +26,4 @@ add_executable(subdiv main.cpp)
 target_link_libraries(subdiv PRIVATE subdiv_host subdiv_warnings)
 install(TARGETS subdiv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/subdiv/examples
-        FILES_MATCHING PATTERN "*.json" PATTERN "*.csv")
+        FILES_MATCHING PATTERN "*.json" PATTERN "*.csv" PATTERN "*.cpp" PATTERN "CMakeLists.txt")

@@ -58,10 +58,15 @@ foreach(name test_gpu_mask test_gpu_ifs)
   set_tests_properties(${name}.vec4 PROPERTIES ENVIRONMENT SUBDIV_WORDS64=0)
 endforeach()
 
-# find_package(subdiv) from an installed tree, building and running examples/api.
+# find_package(subdiv) from an installed tree, building and running the installed examples/api.
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
          -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES RUN_SERIAL TRUE)
+# The README's library example (its CMakeLists.txt and main.cpp, taken from README.md), built
+# against an installed tree with find_package alone, run, and its output compared.
+add_test(NAME readme_library COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+         -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_library.cmake)
+set_tests_properties(readme_library PROPERTIES RUN_SERIAL TRUE)
 
 # Our PLY files read back by meshio (python3-meshio) and assimp (assimp-utils), as users open
 # them: curves, Bezier pieces, tetrahedra and an indexed mesh.

@@ -1,5 +1,6 @@
 # ctest -P script: installs the build tree into a temporary prefix, then configures, builds and
-# runs examples/api against it with find_package(subdiv), as another project would.
+# runs the installed copy of examples/api (share/subdiv/examples/api) against it with
+# find_package(subdiv), as another project would.
 set(prefix ${BINARY_DIR}/Testing/install-prefix)
 set(consumer ${BINARY_DIR}/Testing/install-consumer)
 file(REMOVE_RECURSE ${prefix} ${consumer})
@@ -11,7 +12,7 @@ function(run)
   message("${out}")
 endfunction()
 run(${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix})
-run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/api -B ${consumer} -DCMAKE_PREFIX_PATH=${prefix}
+run(${CMAKE_COMMAND} -S ${prefix}/share/subdiv/examples/api -B ${consumer} -DCMAKE_PREFIX_PATH=${prefix}
     -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build ${consumer})
 run(${consumer}/refine_chaikin)

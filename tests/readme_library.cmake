@@ -1,0 +1,58 @@
+# ctest -P script: builds the README's library example as written. Its CMakeLists.txt and
+# main.cpp are the first ```cmake and ```cpp blocks under "## The library" in README.md, taken
+# from there each run so that they cannot drift; the build tree is installed into a temporary
+# prefix, the two files are configured (find_package only), built and run, and the program
+# must print the line the README says it prints.
+set(prefix ${BINARY_DIR}/Testing/readme-prefix)
+set(project ${BINARY_DIR}/Testing/readme-library)
+file(REMOVE_RECURSE ${prefix} ${project})
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${ARGN} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+endfunction()
+# The text between "```LANG\n" and the next "```" after `from` in `text`.
+function(code_block text from lang result)
+  string(FIND "${text}" "${from}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "README.md: no \"${from}\"")
+  endif()
+  string(SUBSTRING "${text}" ${at} -1 text)
+  string(FIND "${text}" "```${lang}\n" start)
+  if(start EQUAL -1)
+    message(FATAL_ERROR "README.md: no ```${lang} block after \"${from}\"")
+  endif()
+  string(LENGTH "```${lang}\n" fence)
+  math(EXPR start "${start} + ${fence}")
+  string(SUBSTRING "${text}" ${start} -1 text)
+  string(FIND "${text}" "```" end)
+  string(SUBSTRING "${text}" 0 ${end} block)
+  set(${result} "${block}" PARENT_SCOPE)
+endfunction()
+
+file(READ ${SOURCE_DIR}/README.md readme)
+code_block("${readme}" "## The library" cmake cmake_code)
+code_block("${readme}" "## The library" cpp cpp_code)
+# The output the README promises: "prints `...`" before the ```cpp block.
+string(FIND "${readme}" "## The library" at)
+string(SUBSTRING "${readme}" ${at} -1 section)
+string(REGEX MATCH "prints `([^`]+)`" promised "${section}")
+if(NOT promised)
+  message(FATAL_ERROR "README.md: the library section does not say what the program prints")
+endif()
+set(promised "${CMAKE_MATCH_1}")
+file(WRITE ${project}/CMakeLists.txt "${cmake_code}")
+file(WRITE ${project}/main.cpp "${cpp_code}")
+
+run(${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix})
+run(${CMAKE_COMMAND} -S ${project} -B ${project}/build -DCMAKE_PREFIX_PATH=${prefix}
+    -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${project}/build)
+run(${project}/build/app)
+string(STRIP "${out}" out)
+if(NOT out STREQUAL promised)
+  message(FATAL_ERROR "the README's program printed \"${out}\"; the README says \"${promised}\"")
+endif()
+message("the README's program printed \"${out}\"")
