@@ -48,7 +48,7 @@ class NpyResultWriter : public ResultWriter {
   std::optional<NpyWriter> points_;
 };
 
-// Vertices as they come; the edges and faces, which follow from the layout, at the end.
+// Vertices as they come; the faces (segments among them), which follow from the layout, at the end.
 class PlyResultWriter : public ResultWriter {
  public:
   PlyResultWriter(const OutputFiles& files, const Job& job, Precision precision)
