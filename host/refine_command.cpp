@@ -173,7 +173,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   } else if (command.indexed) {
     IndexedPieces mesh = indexed_job(refiner, job, options);
     if (round) round_to_float32(mesh.coords);
-    write_ply_indexed(output.stream(0), mesh, numbers.precision, output.label(0), job.bezier);
+    write_ply_indexed(output.stream(0), mesh, numbers.precision, output.label(0), job.piece);
   } else {
     JobResult result = run_job(refiner, job, options);
     if (round) round_to_float32(result);
