@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "job.hpp"
 #include "number_format.hpp"
+#include "output_estimate.hpp"
 #include "output_file.hpp"
 #include "output_format.hpp"
 #include "ply_writer.hpp"
@@ -61,7 +62,7 @@ namespace {
 
 // The plan of a job, as --dry-run prints it.
 void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOptions& options,
-                Format format, const EngineSettings& engine) {
+                Format format, const EngineSettings& engine, const std::string& output) {
   const bool curves = job.family == Family::Curves;
   const JobSummary summary = curves ? refiner.summarize(job.mask, job.curves, options)
                                     : refiner.summarize(job.ifs, job.pieces, options);
@@ -84,23 +85,42 @@ void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOp
         level.fused ? "  (fused: made in one dispatch with a later level, never held)" : "");
   }
   const JobSummary::Level& last = summary.levels.back();
-  const int scalar = engine.backend == Backend::Cpu || engine.precision == Precision::F64 ? 8 : 4;
   if (summary.chunks > 1 || summary.split_level > 0)
     std::fprintf(out,
                  "streamed: levels 0 to %d whole, then %llu chunks of at most %llu output "
-                 "points (the bytes of the chunked levels are the whole level's)\n",
+                 "points (the bytes of the chunked levels are the whole level's, their "
+                 "dispatches one chunk's)\n",
                  summary.split_level, static_cast<unsigned long long>(summary.chunks),
                  static_cast<unsigned long long>(summary.chunk_points));
   std::fprintf(out, "%s: %s\n", refiner.device() ? "device memory" : "memory",
                format_bytes(static_cast<double>(summary.device_bytes)).c_str());
   if (!summary.kernel.empty()) std::fprintf(out, "kernel: %s\n", summary.kernel.c_str());
-  if (summary.stream_peak_bytes > 0)
-    std::fprintf(out, "peak memory: %s, results and input included (limit %s)\n",
-                 format_bytes(static_cast<double>(summary.stream_peak_bytes)).c_str(),
-                 format_bytes(static_cast<double>(*options.memory_limit)).c_str());
-  std::fprintf(out, "output: %llu points as %s (%s of coordinates in binary form)\n",
+  // The whole process: the job's data, and what the driver and the compile hold before it.
+  const std::string limit = format_bytes(static_cast<double>(*options.memory_limit));
+  const std::string data = format_bytes(static_cast<double>(
+      summary.process_peak_bytes - summary.driver_bytes - summary.compile_bytes));
+  if (summary.kernels.empty())
+    std::fprintf(out, "peak memory: %s, the job's data, results and input included (limit %s)\n",
+                 data.c_str(), limit.c_str());
+  else
+    std::fprintf(out,
+                 "peak memory: %s for the whole process: the job's data %s (results and input "
+                 "included), the Vulkan driver %s and compiling %s %s (limit %s)\n",
+                 format_bytes(static_cast<double>(summary.process_peak_bytes)).c_str(),
+                 data.c_str(), format_bytes(static_cast<double>(summary.driver_bytes)).c_str(),
+                 summary.kernels.c_str(),
+                 format_bytes(static_cast<double>(summary.compile_bytes)).c_str(), limit.c_str());
+  const bool binary64 = engine.backend == Backend::Cpu || engine.precision == Precision::F64;
+  const OutputEstimate size = estimate_output(
+      job, format, round_trip_digits(engine.precision, engine.backend), binary64 ? 8 : 4,
+      options.all_levels && format == Format::Csv, options.indexed);
+  std::fprintf(out, "output: %llu points as %s, %s%s (%s)\n",
                static_cast<unsigned long long>(last.points), format_name(format),
-               format_bytes(static_cast<double>(last.points) * job.dim() * scalar).c_str());
+               size.exact ? "" : "about ", format_bytes(size.bytes).c_str(), size.basis.c_str());
+  if (const std::optional<double> free = free_space_for(output); free && size.bytes > *free)
+    std::fprintf(out, "warning: the output (%s%s) exceeds the free space for %s (%s)\n",
+                 size.exact ? "" : "about ", format_bytes(size.bytes).c_str(), output.c_str(),
+                 format_bytes(*free).c_str());
 }
 
 }  // namespace
@@ -136,6 +156,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   options.all_levels = command.all_levels;
   options.allow_non_affine = command.allow_non_affine;
   options.memory_limit = limit.bytes;
+  options.limit_covers_process = true;  // the driver and the kernels' compile count too
   if (command.dry_run) {
     Refiner refiner = make_refiner(engine);
     options.max_chunk_points = command.chunk_points.value_or(default_chunk_points(refiner));
@@ -144,7 +165,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
     RefineOptions planned = options;
     planned.all_levels = planned.all_levels || (!streamed && !command.indexed);
     planned.indexed = command.indexed;
-    print_plan(out, refiner, job, planned, format, engine);
+    print_plan(out, refiner, job, planned, format, engine, command.output);
     check_validation(refiner);
     return 0;
   }

@@ -470,7 +470,7 @@ std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme) {
 }
 
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits, bool indexed, const IfsScheme* two_levels) {
+                 const PlanLimits& limits, bool indexed, const IfsScheme* two_levels, bool unroll) {
   IfsPlan plan;
   plan.dim = batch.dim;
   plan.tuple_size = scheme.tuple_size;
@@ -500,7 +500,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
   {
     const int r_dim = plan.tuple_size * plan.dim;
     const int group = 4 / std::gcd(r_dim, 4);
-    const bool small = plan.row_count * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_WEIGHTS &&
+    const bool small = unroll &&
+                       plan.row_count * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_WEIGHTS &&
                        plan.map_count * plan.tuple_size <= SUBDIV_IFS_MAX_UNROLLED_SLOTS &&
                        group * plan.map_count * r_dim <= 256;
     plan.group = small ? group : 0;

@@ -232,10 +232,11 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
 // for plan_ifs to fuse pairs of levels; SUBDIV_FUSE_IFS=0 turns fusion off (for comparisons).
 std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme);
 // With `two_levels` (the scheme's IfsScheme::two_levels()), levels are fused in pairs where
-// both schemes fit the unrolled kernel.
+// both schemes fit the unrolled kernel. Without `unroll`, ifs_level runs a scheme the unrolled
+// kernel could take (its compile costs less memory: docs/memory.md).
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
                  const PlanLimits& limits, bool indexed = false,
-                 const IfsScheme* two_levels = nullptr);
+                 const IfsScheme* two_levels = nullptr, bool unroll = true);
 
 // "1.5 GiB", "12.0 MiB", "512 B".
 std::string format_bytes(std::uint64_t bytes);

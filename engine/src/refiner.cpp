@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "plan.hpp"
+#include "process_memory.hpp"
 #include "streamer.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
@@ -109,6 +110,20 @@ std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& cu
   return static_cast<std::uint64_t>(std::min(total, 1e19));
 }
 
+// The kernels a job runs and what compiling them costs the process (process_memory.hpp).
+struct Kernels {
+  bool unroll = false;  // the unrolled kernel (masks: unroll_mask_kernel; IFS: plan.group > 0)
+  bool fuse = false;    // levels fused (fuse_levels)
+  FixedCost cost;
+};
+
+// The first output points a chunk's data costs at most per coordinate: two levels of the
+// backend's scalars and two results in doubles (streamer.cpp's first guess).
+std::uint64_t data_bytes(std::uint64_t points, int dim, Precision precision, bool device) {
+  const std::uint64_t scalar = device && precision == Precision::F32 ? 4 : 8;
+  return points * static_cast<std::uint64_t>(dim) * (2 * scalar + 2 * sizeof(double));
+}
+
 // The chunks of a stream reuse their device memory (see VulkanBackend::reuse_memory) for the
 // scope of one stream.
 class MemoryReuse {
@@ -162,7 +177,13 @@ RefinerOptions with_environment(RefinerOptions options) {
 class Refiner::Impl {
  public:
   explicit Impl(const RefinerOptions& options) : options_(with_environment(options)) {
-    if (options_.backend == Backend::Vulkan) vulkan_.emplace(options_);
+    if (options_.backend != Backend::Vulkan) return;
+    // What the loader, the driver and any layer keep resident, for limits that bound the
+    // process (RefineOptions::limit_covers_process).
+    const std::uint64_t before = resident_bytes();
+    vulkan_.emplace(options_);
+    const std::uint64_t after = resident_bytes();
+    driver_bytes_ = after > before ? after - before : 0;
   }
 
   CurveResult refine(const MaskScheme& scheme, const CurveBatch& curves,
@@ -184,8 +205,9 @@ class Refiner::Impl {
     check(scheme, curves, options);
     check_open_curves(scheme, curves, options.levels);
     if (vulkan_) check_precision(options.precision);
-    const auto backend = curve_backend(scheme, curves, options);
-    const StreamMemory memory = stream_memory(options, held);
+    const Kernels kernels = mask_kernels(scheme, curves, options, held, true);
+    const auto backend = curve_backend(scheme, curves, options, kernels);
+    const StreamMemory memory = stream_memory(options, held, kernels);
     const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
     const MemoryReuse reuse(vulkan());
     return run_curve_stream(plan, curves, options.levels, backend, sink);
@@ -236,9 +258,9 @@ class Refiner::Impl {
     check_stream(options);
     check(scheme, pieces, options);
     if (vulkan_) check_precision(options.precision);
-    const auto backend =
-        piece_backend(scheme, options, fuse_levels(scheme, pieces, options, false));
-    const StreamMemory memory = stream_memory(options, held);
+    const Kernels kernels = piece_kernels(scheme, pieces, options, held, true);
+    const auto backend = piece_backend(scheme, options, kernels);
+    const StreamMemory memory = stream_memory(options, held, kernels);
     const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
     const MemoryReuse reuse(vulkan());
     return run_piece_stream(plan, pieces, options.levels, backend, sink);
@@ -308,26 +330,36 @@ class Refiner::Impl {
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
     const auto dim = static_cast<std::uint64_t>(curves.dim);
     const std::uint64_t scalar = precision == Precision::F32 ? 4 : 8;
+    const Kernels kernels = mask_kernels(scheme, curves, options, 0, !options.all_levels);
     std::optional<CurveStreamPlan> stream_plan;
     StreamPeak peak;
     if (!options.all_levels) {
       check_open_curves(scheme, curves, options.levels);
-      const auto backend = curve_backend(scheme, curves, options);
-      const StreamMemory memory = stream_memory(options, 0);
+      const auto backend = curve_backend(scheme, curves, options, kernels);
+      const StreamMemory memory = stream_memory(options, 0, kernels);
       stream_plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
       peak = stream_peak(*stream_plan, curves, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
-      const MaskPlan plan = plan_mask(scheme, curves, options.levels, precision, limits(options),
-                                      fuse_levels(scheme, curves, options, false));
+      const MaskPlan plan =
+          plan_mask(scheme, curves, options.levels, precision, limits(options), kernels.fuse);
       JobSummary summary = summary_base(plan.device_bytes);
       if (vulkan_) summary.kernel = vulkan_->kernel_name(plan);
-      for (const MaskLevelPlan& lp : plan.levels)
+      std::uint64_t results = 0;  // the levels returned, in doubles
+      for (std::size_t l = 0; l < plan.levels.size(); ++l) {
+        const MaskLevelPlan& lp = plan.levels[l];
         summary.levels.push_back({lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes,
                                   lp.chunks.size(), 1, !lp.stored});
+        if (l > 0 && (options.all_levels || l + 1 == plan.levels.size()))
+          results += lp.points * dim * sizeof(double);
+      }
       summary.chunk_points = plan.levels.back().points;
       summary.stream_peak_bytes = peak.total;
-      return for_backend(summary, dim);
+      summary = for_backend(summary, dim);
+      const std::uint64_t data =
+          peak.total > 0 ? peak.total
+                         : summary.device_bytes + results + curves.coords.size() * sizeof(double);
+      return with_process(summary, kernels, data);
     }
     JobSummary summary = summary_base(peak.device);
     for (int l = 0; l <= options.levels; ++l) {
@@ -337,12 +369,30 @@ class Refiner::Impl {
       const std::uint64_t chunks = l <= stream_plan->split_level ? 1 : stream_plan->chunks.size();
       summary.levels.push_back({points, 0, points * dim * scalar, 0, chunks});
     }
+    if (vulkan_) {  // the dispatches of the split level's job and of the first chunk's
+      const int split = stream_plan->split_level;
+      const auto count = [&](const MaskPlan& plan, int from) {
+        for (std::size_t l = 1; l < plan.levels.size(); ++l) {
+          summary.levels[from + l].dispatches = plan.levels[l].chunks.size();
+          summary.levels[from + l].fused = !plan.levels[l].stored;
+        }
+      };
+      if (split > 0)
+        count(plan_mask(scheme, curves, split, precision, limits(options), kernels.fuse), 0);
+      const CurveBatch first =
+          chunk_batch(stream_plan->chunks.front(), split_sizes(*stream_plan, curves), false);
+      MaskPlan chunk = plan_mask(scheme, first, options.levels - split, precision, limits(options),
+                                 kernels.fuse);
+      chunk.unrolled = kernels.unroll;
+      summary.kernel = vulkan_->kernel_name(chunk);
+      count(chunk, split);
+    }
     summary.chunks = stream_plan->chunks.size();
     summary.split_level = stream_plan->split_level;
     for (const CurveChunk& chunk : stream_plan->chunks)
       summary.chunk_points = std::max(summary.chunk_points, chunk.produced);
     summary.stream_peak_bytes = peak.total;
-    return summary;
+    return with_process(summary, kernels, peak.total);
   }
 
   JobSummary summarize(const IfsScheme& scheme, const PieceBatch& pieces,
@@ -353,27 +403,38 @@ class Refiner::Impl {
     const auto dim = static_cast<std::uint64_t>(pieces.dim);
     const auto r = static_cast<std::uint64_t>(pieces.tuple_size);
     const std::uint64_t scalar = precision == Precision::F32 ? 4 : 8;
+    const bool streamed = !options.all_levels && !options.indexed;  // an indexed mesh is whole
+    const Kernels kernels = piece_kernels(scheme, pieces, options, 0, streamed);
     std::optional<PieceStreamPlan> stream_plan;
     StreamPeak peak;
-    if (!options.all_levels && !options.indexed) {  // an indexed mesh is held whole
-      const auto backend =
-          piece_backend(scheme, options, fuse_levels(scheme, pieces, options, false));
-      const StreamMemory memory = stream_memory(options, 0);
+    if (streamed) {
+      const auto backend = piece_backend(scheme, options, kernels);
+      const StreamMemory memory = stream_memory(options, 0, kernels);
       stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
       peak = stream_peak(*stream_plan, pieces, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
       const IfsPlan plan = plan_pieces(scheme, pieces, options.levels, precision, limits(options),
-                                       options, fuse_levels(scheme, pieces, options, false));
+                                       options, kernels.fuse, kernels.unroll);
       JobSummary summary = summary_base(plan.device_bytes);
       if (vulkan_) summary.kernel = vulkan_->kernel_name(plan);
-      for (const IfsLevelPlan& lp : plan.levels)
-        summary.levels.push_back({lp.pieces * static_cast<std::uint64_t>(lp.tuple), lp.pieces,
+      std::uint64_t results = 0;  // the levels returned, in doubles
+      for (std::size_t l = 0; l < plan.levels.size(); ++l) {
+        const IfsLevelPlan& lp = plan.levels[l];
+        const std::uint64_t points = lp.pieces * static_cast<std::uint64_t>(lp.tuple);
+        summary.levels.push_back({points, lp.pieces,
                                   lp.stored ? lp.device_scalars * plan.scalar_bytes : 0,
                                   lp.chunks.size(), 1, !lp.stored});
+        if (l > 0 && (options.all_levels || l + 1 == plan.levels.size()))
+          results += points * dim * sizeof(double);
+      }
       summary.chunk_points = plan.levels.back().pieces * r;
       summary.stream_peak_bytes = peak.total;
-      return for_backend(summary, dim);
+      summary = for_backend(summary, dim);
+      const std::uint64_t data =
+          peak.total > 0 ? peak.total
+                         : summary.device_bytes + results + pieces.coords.size() * sizeof(double);
+      return with_process(summary, kernels, data);
     }
     JobSummary summary = summary_base(peak.device);
     std::uint64_t level_pieces = pieces.piece_count();
@@ -383,6 +444,27 @@ class Refiner::Impl {
           {level_pieces * r, level_pieces, level_pieces * r * dim * scalar, 0, chunks});
       level_pieces *= static_cast<std::uint64_t>(scheme.map_count());
     }
+    if (vulkan_) {  // the dispatches of the split level's job and of the first chunk's
+      const int split = stream_plan->split_level;
+      const auto count = [&](const IfsPlan& plan, int from) {
+        for (std::size_t l = 1; l < plan.levels.size(); ++l) {
+          summary.levels[from + l].dispatches = plan.levels[l].chunks.size();
+          summary.levels[from + l].fused = !plan.levels[l].stored;
+        }
+      };
+      if (split > 0)
+        count(plan_pieces(scheme, pieces, split, precision, limits(options), options, kernels.fuse,
+                          kernels.unroll),
+              0);
+      PieceBatch first;
+      first.dim = pieces.dim;
+      first.tuple_size = pieces.tuple_size;
+      first.coords.resize(stream_plan->chunks.front().count * r * dim);
+      const IfsPlan chunk = plan_pieces(scheme, first, options.levels - split, precision,
+                                        limits(options), options, kernels.fuse, kernels.unroll);
+      summary.kernel = vulkan_->kernel_name(chunk);
+      count(chunk, split);
+    }
     summary.chunks = stream_plan->chunks.size();
     summary.split_level = stream_plan->split_level;
     const std::uint64_t subtree =
@@ -390,7 +472,7 @@ class Refiner::Impl {
     for (const PieceChunk& chunk : stream_plan->chunks)
       summary.chunk_points = std::max(summary.chunk_points, chunk.count * subtree * r);
     summary.stream_peak_bytes = peak.total;
-    return summary;
+    return with_process(summary, kernels, peak.total);
   }
 
   Backend backend() const { return options_.backend; }
@@ -432,7 +514,8 @@ class Refiner::Impl {
 
   // What a job may hold at once: its memory limit, else all there is (the device's limits
   // still apply, through the plans the backends measure).
-  StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held) const {
+  StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held,
+                             const Kernels& kernels) const {
     StreamMemory memory;
     memory.limit = options.memory_limit.value_or(~std::uint64_t{0} >> 2);
     // A given limit keeps 1/8 of itself and 4 MiB (at most half of it) for the process's
@@ -440,9 +523,111 @@ class Refiner::Impl {
     if (options.memory_limit)
       memory.reserve = std::min(memory.limit / 2, memory.limit / 8 + (std::uint64_t{4} << 20));
     memory.held = held;
+    if (options.limit_covers_process) memory.fixed = kernels.cost.total();
     memory.scalar_bytes = vulkan_ && options.precision == Precision::F32 ? 4 : 8;
     memory.max_chunk_points = options.max_chunk_points;
     return memory;
+  }
+
+  // The kernels of a mask job: those unroll_mask_kernel and fuse_levels prefer or, for a
+  // stream (`streamed`) whose limit bounds the process, cheaper ones where those leave too
+  // little of it (pick_kernels).
+  Kernels mask_kernels(const MaskScheme& scheme, const CurveBatch& curves,
+                       const RefineOptions& options, std::uint64_t held, bool streamed) const {
+    if (!vulkan_) return {};
+    const bool unroll =
+        unroll_mask_kernel(scheme.support(), outputs_over_levels(scheme, curves, options.levels));
+    const bool fuse = fuse_levels(scheme, curves, options, false);
+    // Blocks of 24 outputs in 2-D compile dearest of the one-level kernels (docs/memory.md).
+    const bool wide = curves.dim == 2 &&
+                      one_level_block(scheme.support(), 2, options.precision) > min_mask_block(2);
+    std::vector<Kernels> candidates;
+    const auto add = [&](bool u, bool f) {
+      const KernelClass k = !u  ? KernelClass::Plain
+                            : f ? KernelClass::MaskFused
+                                : (wide ? KernelClass::MaskWide : KernelClass::MaskUnrolled);
+      // Two pipelines a step (a batch's, a single curve's); fused: the group's and the rest's.
+      candidates.push_back({u, f, fixed_cost(driver_bytes_, k, f ? 4 : 2)});
+    };
+    add(unroll, fuse);
+    if (fuse) add(unroll, false);
+    if (unroll) add(false, false);
+    if (!streamed) return candidates.front();
+    double last = 0;  // the last level's outputs
+    for (std::size_t c = 0; c < curves.curve_count(); ++c)
+      last += static_cast<double>(refined_size(curves.curve_size(c), curves.closed[c] != 0,
+                                               scheme.support(), options.levels));
+    const auto points =
+        static_cast<std::uint64_t>(std::min(last, static_cast<double>(kOwnPipelineFrom)));
+    return pick_kernels(candidates, options, held + curves.coords.size() * sizeof(double),
+                        data_bytes(points, curves.dim, options.precision, true));
+  }
+
+  // The kernels of an IFS job, as mask_kernels chooses them: the unrolled kernel where the
+  // scheme fits it, its levels fused by fuse_levels; else, or when those leave too little of
+  // a limit that bounds the process, no fusion, then ifs_level.
+  Kernels piece_kernels(const IfsScheme& scheme, const PieceBatch& pieces,
+                        const RefineOptions& options, std::uint64_t held, bool streamed) const {
+    if (!vulkan_) return {};
+    PieceBatch one;  // the unrolled kernel's choice depends on the scheme and the shape alone
+    one.dim = pieces.dim;
+    one.tuple_size = pieces.tuple_size;
+    one.coords.assign(static_cast<std::size_t>(pieces.tuple_size * pieces.dim), 0.0);
+    const bool unroll =
+        plan_ifs(scheme, one, 1, options.precision, host_limits(RefineOptions{})).group > 0;
+    const bool fuse = unroll && options.levels >= 2 &&
+                      fuse_levels(scheme, pieces, options, false) &&
+                      fusable_two_levels(scheme).has_value();
+    std::vector<Kernels> candidates;
+    const auto add = [&](bool u, bool f) {
+      const KernelClass k =
+          !u ? KernelClass::Plain : (f ? KernelClass::IfsFused : KernelClass::IfsUnrolled);
+      // The level's pipeline, a large last level's (whole lines), and a fused pair's.
+      candidates.push_back({u, f, fixed_cost(driver_bytes_, k, !u ? 1 : f ? 3 : 2)});
+    };
+    add(unroll, fuse);
+    if (fuse) add(unroll, false);
+    if (unroll) add(false, false);
+    if (!streamed) return candidates.front();
+    double last = static_cast<double>(pieces.coords.size()) / pieces.dim;
+    for (int l = 0; l < options.levels; ++l) last *= scheme.map_count();
+    const auto points =
+        static_cast<std::uint64_t>(std::min(last, static_cast<double>(kOwnPipelineFrom)));
+    return pick_kernels(candidates, options, held + pieces.coords.size() * sizeof(double),
+                        data_bytes(points, pieces.dim, options.precision, true));
+  }
+
+  // The first of `candidates` (the fastest first) whose fixed cost leaves `least` bytes of the
+  // limit for the data besides `held`, else the last, the cheapest, where it leaves any room;
+  // CapacityError, with the smallest limit that would do, when not even that.
+  Kernels pick_kernels(const std::vector<Kernels>& candidates, const RefineOptions& options,
+                       std::uint64_t held, std::uint64_t least) const {
+    if (!options.limit_covers_process || !options.memory_limit) return candidates.front();
+    const std::uint64_t budget = stream_memory(options, 0, Kernels{}).budget();
+    const std::uint64_t room = budget > held ? budget - held : 0;
+    for (const Kernels& k : candidates)
+      if (k.cost.total() + least <= room) return k;
+    const Kernels& cheapest = candidates.back();
+    if (cheapest.cost.total() + least / 8 <= room) return cheapest;
+    // The limit L keeps L/8 + 4 MiB free: L * 7/8 - 4 MiB must hold the fixed cost and data.
+    const std::uint64_t need = cheapest.cost.total() + held + least;
+    const std::uint64_t smallest = (((need + (std::uint64_t{4} << 20)) / 7 * 8 >> 20) + 1) << 20;
+    throw CapacityError("the memory limit of " + format_bytes(*options.memory_limit) +
+                            " does not hold the process: before any data it needs " +
+                            format_bytes(cheapest.cost.total()) + " on " + vulkan_->device().name +
+                            " (" + describe(cheapest.cost) + "), and the job's data " +
+                            format_bytes(held + least) + " more; the limit must be " +
+                            format_bytes(smallest) + " at least",
+                        smallest);
+  }
+
+  // The summary with the process's peak: the job's data plus what its kernels cost.
+  JobSummary with_process(JobSummary summary, const Kernels& kernels, std::uint64_t data) const {
+    summary.driver_bytes = kernels.cost.driver;
+    summary.compile_bytes = kernels.cost.kernels;
+    if (vulkan_) summary.kernels = kernel_class_name(kernels.cost.kernel);
+    summary.process_peak_bytes = data + kernels.cost.total();
+    return summary;
   }
 
   // What a result returned whole may take: the memory limit, else the machine's memory.
@@ -473,11 +658,11 @@ class Refiner::Impl {
   // scheme fits the unrolled kernel (not when every level is returned: each must exist).
   IfsPlan plan_pieces(const IfsScheme& scheme, const PieceBatch& batch, int levels,
                       Precision precision, const PlanLimits& limits, const RefineOptions& options,
-                      bool fuse) const {
+                      bool fuse, bool unroll = true) const {
     std::optional<IfsScheme> two;
     if (fuse && !options.all_levels && levels >= 2) two = fusable_two_levels(scheme);
     return plan_ifs(scheme, batch, levels, precision, limits, options.indexed,
-                    two ? &*two : nullptr);
+                    two ? &*two : nullptr, unroll);
   }
 
   // Whether a mask job fuses levels, in groups of mask_fusion_levels (never when every level is
@@ -524,10 +709,10 @@ class Refiner::Impl {
   // The backend a streamed mask job's chunks run on. Every chunk gets the kernel and the fused
   // groups the whole job would (plan.unrolled, fuse_levels), so that it computes the same numbers.
   StreamBackend<CurveBatch> curve_backend(const MaskScheme& scheme, const CurveBatch& curves,
-                                          const RefineOptions& options) {
+                                          const RefineOptions& options, const Kernels& kernels) {
     StreamBackend<CurveBatch> backend;
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
-    const bool fuse = fuse_levels(scheme, curves, options, false);
+    const bool fuse = kernels.fuse;
     backend.group = fuse ? mask_fusion_levels(scheme, curves.dim) : 1;
     backend.measure = [this, &scheme, options, precision, fuse](const CurveBatch& batch, int levels,
                                                                 std::uint64_t may_hold) {
@@ -540,8 +725,7 @@ class Refiner::Impl {
       };
       return backend;
     }
-    const bool unroll =
-        unroll_mask_kernel(scheme.support(), outputs_over_levels(scheme, curves, options.levels));
+    const bool unroll = kernels.unroll;
     backend.refine = [this, &scheme, options, unroll, fuse](const CurveBatch& batch, int levels,
                                                             CurveBatch& out) {
       auto plan = std::make_shared<MaskPlan>(plan_mask(scheme, batch, levels, options.precision,
@@ -554,16 +738,17 @@ class Refiner::Impl {
     return backend;
   }
 
-  // `fuse`: the whole job's choice (fuse_levels), which every chunk takes, so that chunks pair
-  // the same levels.
+  // `kernels`: the whole job's choice (piece_kernels), which every chunk takes, so that chunks
+  // pair the same levels and compute the same numbers.
   StreamBackend<PieceBatch> piece_backend(const IfsScheme& scheme, const RefineOptions& options,
-                                          bool fuse) {
+                                          const Kernels& kernels) {
     StreamBackend<PieceBatch> backend;
     const Precision precision = vulkan_ ? options.precision : Precision::F64;
-    backend.measure = [this, &scheme, options, precision, fuse](const PieceBatch& batch, int levels,
-                                                                std::uint64_t may_hold) {
+    const bool fuse = kernels.fuse, unroll = kernels.unroll;
+    backend.measure = [this, &scheme, options, precision, fuse, unroll](
+                          const PieceBatch& batch, int levels, std::uint64_t may_hold) {
       return plan_pieces(scheme, batch, levels, precision, chunk_limits(options, may_hold), options,
-                         fuse)
+                         fuse, unroll)
           .device_bytes;
     };
     if (!vulkan_) {
@@ -572,10 +757,10 @@ class Refiner::Impl {
       };
       return backend;
     }
-    backend.refine = [this, &scheme, options, fuse](const PieceBatch& batch, int levels,
-                                                    PieceBatch& out) {
+    backend.refine = [this, &scheme, options, fuse, unroll](const PieceBatch& batch, int levels,
+                                                            PieceBatch& out) {
       const IfsPlan plan = plan_pieces(scheme, batch, levels, options.precision,
-                                       device_limits(*vulkan_, options), options, fuse);
+                                       device_limits(*vulkan_, options), options, fuse, unroll);
       std::unique_ptr<vk::DeviceJob> job = vulkan_->prepare(plan, scheme, batch, false);
       job->run();
       job->last_pieces(out);
@@ -618,6 +803,7 @@ class Refiner::Impl {
 
   RefinerOptions options_;
   std::optional<vk::VulkanBackend> vulkan_;
+  std::uint64_t driver_bytes_ = 0;  // what making the device added to the resident memory
   RunTiming last_timing_;
 };
 

@@ -20,16 +20,6 @@ std::uint64_t batch_bytes(const CurveBatch& b) {
 }
 std::uint64_t batch_bytes(const PieceBatch& b) { return b.coords.size() * kDouble; }
 
-// A batch with the split level's sizes and flags but no coordinates, for planning.
-CurveBatch sizes_only(const CurveStreamPlan& plan, const CurveBatch& input) {
-  CurveBatch split;
-  split.dim = input.dim;
-  split.closed = input.closed;
-  split.offsets.assign(1, 0);
-  for (std::uint64_t n : plan.split_sizes) split.offsets.push_back(split.offsets.back() + n);
-  return split;
-}
-
 // The bytes a curve chunk holds besides the backend's: its input and two results (the one being
 // written and the one being made).
 std::uint64_t host_bytes(const CurveChunk& chunk, const CurveBatch& batch, int levels) {
@@ -84,7 +74,7 @@ std::uint64_t first_guess(const StreamMemory& memory, std::uint64_t used, std::u
 StreamPeak curve_peak(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
                       const StreamMemory& memory, const StreamBackend<CurveBatch>& backend) {
   const std::uint64_t held = memory.held + batch_bytes(input);
-  const CurveBatch split = sizes_only(plan, input);
+  const CurveBatch split = split_sizes(plan, input);
   std::uint64_t split_bytes = 0;
   StreamPeak peak{held, 0};
   if (plan.split_level > 0) {
@@ -160,6 +150,15 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 }
 
 }  // namespace
+
+CurveBatch split_sizes(const CurveStreamPlan& plan, const CurveBatch& input) {
+  CurveBatch split;
+  split.dim = input.dim;
+  split.closed = input.closed;
+  split.offsets.assign(1, 0);
+  for (std::uint64_t n : plan.split_sizes) split.offsets.push_back(split.offsets.back() + n);
+  return split;
+}
 
 CurveBatch chunk_batch(const CurveChunk& chunk, const CurveBatch& split, bool with_coords) {
   CurveBatch batch;

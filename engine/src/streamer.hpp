@@ -22,12 +22,15 @@ struct StreamMemory {
   // Kept free within the limit for what the accounting does not see: the driver's and the
   // allocator's working memory (threads, command buffers, malloc arenas).
   std::uint64_t reserve = 0;
-  std::uint64_t held = 0;              // held throughout by the caller (the input, a result)
+  std::uint64_t held = 0;  // held throughout by the caller (the input, a result)
+  // Held throughout by the process when the limit bounds it: the driver and the compiled
+  // kernels (process_memory.hpp).
+  std::uint64_t fixed = 0;
   std::size_t scalar_bytes = 4;        // of the backend's levels
   std::uint64_t max_chunk_points = 0;  // 0: no cap beyond memory
 
   // What the job's data may take.
-  std::uint64_t budget() const { return limit - std::min(reserve, limit); }
+  std::uint64_t budget() const { return limit - std::min(reserve + fixed, limit); }
 };
 
 // A backend seen by the streamer: `refine` puts the last of `levels` levels of a batch into
@@ -66,6 +69,9 @@ StreamReport run_curve_stream(const CurveStreamPlan& plan, const CurveBatch& inp
                               const StreamBackend<CurveBatch>& backend, ResultSink& sink);
 StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
                               const StreamBackend<PieceBatch>& backend, ResultSink& sink);
+
+// The split level's sizes and flags, no coordinates: what chunk_batch plans from.
+CurveBatch split_sizes(const CurveStreamPlan& plan, const CurveBatch& input);
 
 // The batch a chunk refines, cut from the split level (coordinates included, or only the sizes
 // and flags when `with_coords` is false, for planning).

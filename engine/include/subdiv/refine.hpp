@@ -35,6 +35,11 @@ struct RefineOptions {
   bool all_levels = false;                    // return every level, the input first
   bool allow_non_affine = false;              // accept masks / maps that are not affine
   std::optional<std::uint64_t> memory_limit;  // bytes the job may hold (device and host)
+  // Streaming: memory_limit bounds the whole process (the CLI's --memory-limit), so the Vulkan
+  // driver's base and the peak of compiling the job's pipelines count against it before the
+  // data, and cheaper kernels (no fused levels, the plain kernel) are chosen where those fit
+  // better; CapacityError when even they leave no room (docs/memory.md).
+  bool limit_covers_process = false;
   // IFS: the last level as an indexed mesh (Refiner::refine_indexed, PreparedJob::indexed).
   bool indexed = false;
   // Streaming only: the most output points one chunk may hold (0: as many as memory allows).
@@ -65,8 +70,9 @@ struct JobSummary {
     std::uint64_t pieces = 0;  // IFS only
     std::uint64_t bytes = 0;   // the level's buffer on the device, ghosts and padding
                                // included (on the CPU: the reference's array of doubles)
-    std::uint64_t dispatches =
-        0;  // compute dispatches that make it (0 for the input, on the CPU and when streamed)
+    // Compute dispatches that make it (0 for the input and on the CPU); when streamed, those
+    // of one chunk (the first, the largest) for the levels past the split.
+    std::uint64_t dispatches = 0;
     std::uint64_t chunks = 1;  // chunks that make it, one after another (streamed levels)
     bool fused = false;        // made in one dispatch with a later level: never held
   };
@@ -84,6 +90,14 @@ struct JobSummary {
   int split_level = 0;                  // levels refined whole before the chunks
   std::uint64_t chunk_points = 0;       // the most output points one chunk computes
   std::uint64_t stream_peak_bytes = 0;  // device and host bytes held at once, results included
+  // The whole process at its peak: the job's data at once (stream_peak_bytes, or for a job held
+  // whole its device memory, its result in doubles and its input) plus the fixed costs: the
+  // Vulkan driver (measured when the Refiner made its device) and compiling the kernels
+  // `kernels` names (figures measured on lavapipe, docs/memory.md).
+  std::uint64_t driver_bytes = 0;
+  std::uint64_t compile_bytes = 0;
+  std::string kernels;  // "the plain kernel", "the unrolled mask kernel", ...; empty on the CPU
+  std::uint64_t process_peak_bytes = 0;
 };
 
 // The shape of a job's last level, known before it runs: what a streamed job will deliver.
