@@ -27,12 +27,12 @@ foreach(src IN LISTS test_sources)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${filter} PROPERTIES LABELS ${name})
 endforeach()
 
-# The peak resident memory of a streamed refine, measured on the process itself: 19-25 MiB over
-# a 24 MiB limit when run alone (or beside a busy loop), but once 34 MiB in a parallel ctest
-# run, cause not found. So it runs with the machine to itself.
-add_test(NAME StreamedMemory.PeakResidentMemoryStaysNearTheLimit
+# The peak resident memory of streamed refines, measured on the process itself: an earlier form
+# of this test once read 10 MiB more in a parallel ctest run than alone, cause not found. So
+# they run with the machine to themselves.
+add_test(NAME StreamedMemory.ProcessPeakStaysWithinTheLimit
          COMMAND test_cli_stream --gtest_filter=StreamedMemory.*)
-set_tests_properties(StreamedMemory.PeakResidentMemoryStaysNearTheLimit PROPERTIES
+set_tests_properties(StreamedMemory.ProcessPeakStaysWithinTheLimit PROPERTIES
                      RUN_SERIAL TRUE LABELS test_cli_stream)
 
 # The same GPU suites once more with synchronization validation (lavapipe forgives missing

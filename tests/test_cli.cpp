@@ -926,13 +926,13 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
         << lines[3];
     EXPECT_EQ(lines[4].find("fused"), std::string::npos) << lines[4];
   }
-  // Within a small memory limit the plan is streamed: whole up to a split level, then chunks.
+  // In small chunks the plan is streamed: whole up to a split level, then chunks.
   write_file(dir / "deep.json", curve_spec(kCubic, "[[0],[10],[20],[30],[40]]", true, 14));
   const CliResult streamed =
-      run_cli({"refine", "deep.json", "-o", "out.npy", "--dry-run", "--memory-limit", "1M"}, dir);
+      run_cli({"refine", "deep.json", "-o", "out.npy", "--dry-run", "--chunk-points", "4096"}, dir);
   ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
   EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "streamed: "));
-  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "(limit 1.00 MiB)"));
+  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "chunks of at most 4096 output points"));
   EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "output: 81920 points as npy"));
   // A job beyond the limit fails up front, as without --dry-run.
   const CliResult big =

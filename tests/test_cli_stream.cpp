@@ -1,5 +1,5 @@
 // subdiv refine streaming a job in chunks: the files are byte-identical to the unstreamed run's
-// in every streaming format, the process's peak memory stays near the limit, and the progress
+// in every streaming format, the process's peak memory stays within the limit, and the progress
 // line shows on a terminal only.
 #include <gtest/gtest.h>
 
@@ -42,7 +42,7 @@ std::vector<std::string> files_of(const fs::path& dir, const std::string& stem) 
 struct StreamCase {
   std::string name;
   std::string spec;
-  std::string limit;
+  std::string chunk_points;  // small enough to cut the job into chunks
 };
 
 void PrintTo(const StreamCase& c, std::ostream* out) { *out << c.name; }
@@ -53,17 +53,17 @@ TEST_P(Streamed, FilesAreIdenticalToTheWholeRun) {
   const StreamCase& c = GetParam();
   const fs::path dir = temp_dir();
   write_file(dir / "spec.json", c.spec);
-  const CliResult plan =
-      run_cli({"refine", "spec.json", "-o", "x.npy", "--dry-run", "--memory-limit", c.limit}, dir);
+  const CliResult plan = run_cli(
+      {"refine", "spec.json", "-o", "x.npy", "--dry-run", "--chunk-points", c.chunk_points}, dir);
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
-  EXPECT_TRUE(HasSubstr(plan.out, "streamed: ")) << "the limit must force chunks";
+  EXPECT_TRUE(HasSubstr(plan.out, "streamed: ")) << "the chunk size must force chunks";
   for (const std::string format : {"npy", "ply", "raw", "csv"}) {
     SCOPED_TRACE(format);
     const CliResult whole =
         run_cli({"refine", "spec.json", "-o", "whole." + format, "--chunk-points", kWhole}, dir);
     ASSERT_EQ(whole.exit_code, 0) << whole.err;
-    const CliResult streamed =
-        run_cli({"refine", "spec.json", "-o", "part." + format, "--memory-limit", c.limit}, dir);
+    const CliResult streamed = run_cli(
+        {"refine", "spec.json", "-o", "part." + format, "--chunk-points", c.chunk_points}, dir);
     ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
     EXPECT_EQ(streamed.err, "");  // no progress line in a pipe
     const std::vector<std::string> wholes = files_of(dir, "whole.");
@@ -87,52 +87,89 @@ TEST_P(Streamed, FilesAreIdenticalToTheWholeRun) {
 INSTANTIATE_TEST_SUITE_P(
     Cli, Streamed,
     ::testing::Values(
-        StreamCase{"cubic", curves_spec(R"({"type": "bspline", "degree": 3})", 300, 8), "3M"},
-        StreamCase{"four_point", curves_spec(R"({"type": "four-point"})", 90, 10), "2M"},
+        StreamCase{"cubic", curves_spec(R"({"type": "bspline", "degree": 3})", 300, 8), "20000"},
+        StreamCase{"four_point", curves_spec(R"({"type": "four-point"})", 90, 10), "10000"},
         StreamCase{"sierpinski",
                    R"({"scheme": {"type": "ifs", "preset": "sierpinski"}, "levels": 9,
                        "pieces": [[[0,0],[1,0],[0.5,0.8]], [[2,0],[3,0],[2.5,-0.8]]]})",
-                   "2M"},
+                   "8000"},
         StreamCase{"bezier",
                    R"({"scheme": {"type": "bezier", "degree": 3}, "levels": 15,
                        "pieces": [[[0,0],[1,2],[2,-1],[3,0]]]})",
-                   "1M"}),
+                   "8000"}),
     [](const auto& info) { return info.param.name; });
 
-// The peak resident memory of a streamed job, less that of a tiny job (the Vulkan loader, the
-// driver, the compiled pipeline, the validation layer), stays within the limit (the plan keeps
-// 1/8 of it and 4 MiB for the working memory its accounting does not see), plus 4 MiB for
-// page granularity and run-to-run noise.
-TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
+// A streamed job's peak resident memory, the whole process's (getrusage of the child), stays
+// within 1.25 times --memory-limit from 128 MiB on: the plan counts the driver and the
+// kernels' compile, and picks kernels whose compile leaves room (docs/memory.md). Without the
+// validation layer, which users do not run, and with an empty shader cache, the dearest case.
+TEST(StreamedMemory, ProcessPeakStaysWithinTheLimit) {
   const fs::path dir = temp_dir();
-  // 16.4 M output points (131 MB of float32): twice the limit's worth of results in doubles.
-  write_file(dir / "big.json", curves_spec(R"({"type": "bspline", "degree": 3})", 1000, 14));
-  write_file(dir / "tiny.json", curves_spec(R"({"type": "bspline", "degree": 3})", 1000, 1));
-  // Both compile the unrolled kernel, so that the baseline holds what it costs.
-  const std::vector<std::string> env = {"SUBDIV_UNROLL_FROM=0"};
-  const CliResult tiny = run_cli({"refine", "tiny.json", "-o", "tiny.npy"}, dir, env);
-  ASSERT_EQ(tiny.exit_code, 0) << tiny.err;
-  for (const long limit_mib : {24L, 64L}) {
-    // Chunks as large as the limit allows, not the default 2^20 points.
-    const CliResult big = run_cli({"refine", "big.json", "-o", "big.npy", "--memory-limit",
-                                   std::to_string(limit_mib) + "M", "--chunk-points", kWhole},
-                                  dir, env);
-    ASSERT_EQ(big.exit_code, 0) << big.err;
-    ASSERT_GT(fs::file_size(dir / "big.npy"), 130'000'000u);
-    const long over = big.peak_rss_kib - tiny.peak_rss_kib;
-    const long allowed = (limit_mib + 4) * 1024;
-    std::printf(
-        "[ memory   ] limit %ld MiB: peak RSS %ld KiB, tiny job %ld KiB, over it %ld KiB "
-        "(allowed %ld)\n",
-        limit_mib, big.peak_rss_kib, tiny.peak_rss_kib, over, allowed);
-    EXPECT_LE(over, allowed);
+  // 25.6 M output points of a cubic B-spline (195 MiB of float32: 75000 closed points and
+  // 25000 open ones, 8 levels), and 14.3 M of Sierpinski.
+  write_file(dir / "curve.json", curves_spec(R"({"type": "bspline", "degree": 3})", 75000, 8));
+  write_file(dir / "sierpinski.json",
+             R"({"scheme": {"type": "ifs", "preset": "sierpinski"}, "levels": 14,
+                 "pieces": [[[0,0],[1,0],[0.5,0.8]]]})");
+  struct Case {
+    std::string spec;
+    long limit_mib;
+    std::uint64_t bytes;  // of the .npy
+  };
+  const std::uint64_t curve_points = 75000 * 256 + (25000 * 256 - 3 * 255);
+  for (const Case& c : {Case{"curve.json", 128, curve_points * 8 + 128},
+                        Case{"curve.json", 256, curve_points * 8 + 128},
+                        Case{"sierpinski.json", 128, 14'348'907 * 8 + 128}}) {
+    const std::string limit = std::to_string(c.limit_mib) + "M";
+    const fs::path cache = temp_dir();
+    const CliResult run = run_cli({"refine", c.spec, "-o", "out.npy", "--memory-limit", limit}, dir,
+                                  {"SUBDIV_VALIDATION=0", "XDG_CACHE_HOME=" + cache.string()});
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_EQ(fs::file_size(dir / "out.npy"), c.bytes) << c.spec;
+    std::printf("[ memory   ] %s at %s: peak RSS %ld KiB (allowed %ld)\n", c.spec.c_str(),
+                limit.c_str(), run.peak_rss_kib, c.limit_mib * 1024 * 5 / 4);
+    EXPECT_LE(run.peak_rss_kib, c.limit_mib * 1024 * 5 / 4) << c.spec << " at " << limit;
+    // The plan's own figure for the process is near what it held (within a quarter).
+    const CliResult plan =
+        run_cli({"refine", c.spec, "-o", "out.npy", "--memory-limit", limit, "--dry-run"}, dir,
+                {"SUBDIV_VALIDATION=0"});
+    ASSERT_EQ(plan.exit_code, 0) << plan.err;
+    const std::size_t at = plan.out.find("peak memory: ");
+    ASSERT_NE(at, std::string::npos) << plan.out;
+    const double planned_mib = std::stod(plan.out.substr(at + 13));
+    EXPECT_TRUE(HasSubstr(plan.out.substr(at), " MiB for the whole process")) << plan.out;
+    EXPECT_LE(planned_mib, static_cast<double>(c.limit_mib)) << plan.out;
+    EXPECT_NEAR(planned_mib * 1024, static_cast<double>(run.peak_rss_kib),
+                0.25 * static_cast<double>(run.peak_rss_kib))
+        << plan.out;
   }
-  // Unstreamed, the same job holds its whole result: far more than either limit.
-  const CliResult whole =
-      run_cli({"refine", "big.json", "-o", "whole.npy", "--chunk-points", kWhole}, dir, env);
-  ASSERT_EQ(whole.exit_code, 0) << whole.err;
-  EXPECT_GT(whole.peak_rss_kib - tiny.peak_rss_kib, 200 * 1024);
-  EXPECT_EQ(read_file(dir / "whole.npy"), read_file(dir / "big.npy"));
+}
+
+// A limit below what the process needs before any data is refused up front, with the figure;
+// under a tight limit the plan takes the plain kernel, under a loose one the unrolled one.
+// Without the validation layer, whose own memory the plan would count too.
+TEST(StreamedMemory, KernelsFitTheLimitOrTheJobIsRefused) {
+  const fs::path dir = temp_dir();
+  const std::vector<std::string> env = {"SUBDIV_VALIDATION=0"};
+  write_file(dir / "curve.json", curves_spec(R"({"type": "bspline", "degree": 3})", 75000, 8));
+  const CliResult small =
+      run_cli({"refine", "curve.json", "-o", "out.npy", "--memory-limit", "48M"}, dir, env);
+  EXPECT_EQ(small.exit_code, 2) << small.err;
+  EXPECT_TRUE(HasSubstr(small.err,
+                        "the memory limit of 48.0 MiB does not hold the process: "
+                        "before any data it needs "))
+      << small.err;
+  EXPECT_TRUE(HasSubstr(small.err, "compiling the plain kernel")) << small.err;
+  EXPECT_TRUE(HasSubstr(small.err, "; the limit must be ")) << small.err;
+  EXPECT_FALSE(fs::exists(dir / "out.npy"));
+  const CliResult tight = run_cli(
+      {"refine", "curve.json", "-o", "out.npy", "--memory-limit", "128M", "--dry-run"}, dir, env);
+  ASSERT_EQ(tight.exit_code, 0) << tight.err;
+  EXPECT_TRUE(HasSubstr(tight.out, "and compiling the plain kernel ")) << tight.out;
+  const CliResult loose =
+      run_cli({"refine", "curve.json", "-o", "out.npy", "--memory-limit", "2G", "--dry-run"}, dir);
+  ASSERT_EQ(loose.exit_code, 0) << loose.err;
+  EXPECT_TRUE(HasSubstr(loose.out, "and compiling the unrolled mask kernel ")) << loose.out;
 }
 
 // The progress line: on a terminal (util-linux `script` gives the program one) and only there,
@@ -141,7 +178,7 @@ TEST(Progress, OnATerminalOnly) {
   const fs::path dir = temp_dir();
   write_file(dir / "spec.json", curves_spec(R"({"type": "bspline", "degree": 3})", 300, 12));
   const std::string command = std::string("SUBDIV_PROGRESS_AFTER=0 ") + SUBDIV_CLI +
-                              " refine spec.json -o out.npy --memory-limit 8M";
+                              " refine spec.json -o out.npy --chunk-points 50000";
   const fs::path log = dir / "terminal.txt";
   for (const bool quiet : {false, true}) {
     const std::string line = "cd '" + dir.string() + "' && script -qec '" + command +
@@ -159,8 +196,9 @@ TEST(Progress, OnATerminalOnly) {
     }
   }
   // In a pipe, nothing.
-  const CliResult piped = run_cli({"refine", "spec.json", "-o", "out.npy", "--memory-limit", "8M"},
-                                  dir, {"SUBDIV_PROGRESS_AFTER=0"});
+  const CliResult piped =
+      run_cli({"refine", "spec.json", "-o", "out.npy", "--chunk-points", "50000"}, dir,
+              {"SUBDIV_PROGRESS_AFTER=0"});
   EXPECT_EQ(piped.exit_code, 0);
   EXPECT_EQ(piped.err, "");
 }
