@@ -88,9 +88,10 @@ OutputEstimate estimate_output(const Job& job, Format format, int digits, int sc
       e.bytes = 1000 + (points + input) * (2 * (8 + 3) + 2) + elements * 4 + 80 * elements / 4096 +
                 (curves ? 80 * elements : 0);
       break;
-    case Format::Obj: {  // "v x y z" a point at most, "f a b c" / "l a b ..." over them
+    case Format::Obj: {  // "v x y 0" a point (no point shared), "f a b c" / "l a b ..." over them
       const double index = digits_of(points) + 1;
-      e.bytes = 200 + points * (2 + 3 * (1 + number)) + points * index + elements * 3;
+      const double coords = std::min(dim, 3.0);
+      e.bytes = 200 + points * (5 + coords * number + (3 - coords)) + points * index + elements * 3;
       break;
     }
     case Format::Ply: {  // binary: x, y, z (and w) a vertex, then edges or faces
@@ -108,7 +109,9 @@ OutputEstimate estimate_output(const Job& job, Format format, int digits, int sc
                 (curves ? (elements + 1) * 8 + (format == Format::Npy ? 128 : 0) : 0) +
                 (format == Format::Raw ? 300 : 0);
       e.exact = format == Format::Npy;
-      e.basis = format == Format::Npy ? "exact" : "the data exactly, the JSON sidecar about";
+      e.basis = format == Format::Npy
+                    ? std::to_string(static_cast<std::uint64_t>(e.bytes)) + " bytes"
+                    : "the data exactly, the JSON sidecar about";
       break;
   }
   return e;

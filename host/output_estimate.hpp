@@ -19,8 +19,10 @@ struct OutputEstimate {
 
 // The text formats count each number as `digits` significant digits plus 3 characters (a
 // sign, a point, a leading 0 or an exponent: "%.9g" of a coordinate takes 10 to 15), and the
-// indices, separators and markup exactly or by the writers' layout. `scalar_bytes`: of the
-// binary formats' numbers (4 for float32, 8 for float64).
+// indices, separators and markup exactly or by the writers' layout; OBJ as if no point were
+// shared. Round numbers (dyadic fractions, integers) print shorter and OBJ shares equal
+// points, so a text output can be smaller than this, down to about half. `scalar_bytes`: of
+// the binary formats' numbers (4 for float32, 8 for float64).
 OutputEstimate estimate_output(const Job& job, Format format, int digits, int scalar_bytes,
                                bool all_levels, bool indexed);
 

@@ -932,7 +932,7 @@ TEST(Refine, DryRunPrintsThePlanAndWritesNothing) {
       run_cli({"refine", "deep.json", "-o", "out.npy", "--dry-run", "--chunk-points", "4096"}, dir);
   ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
   EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "streamed: "));
-  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "chunks of at most 4096 output points"));
+  EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "chunks of at most 3971 output points"));
   EXPECT_TRUE(subdiv::test::HasSubstr(streamed.out, "output: 81920 points as npy"));
   // A job beyond the limit fails up front, as without --dry-run.
   const CliResult big =

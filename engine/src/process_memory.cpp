@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "plan.hpp"
+#include "subdiv/error.hpp"
 
 namespace subdiv {
 
@@ -50,6 +51,45 @@ FixedCost fixed_cost(std::uint64_t driver, KernelClass kernel, int pipelines) {
     cost.kernels = compile_peak_bytes(kernel) +
                    static_cast<std::uint64_t>(std::max(pipelines - 1, 0)) * kPipelineResidue;
   return cost;
+}
+
+std::vector<Kernels> kernel_candidates(std::uint64_t driver, bool unroll, bool fuse,
+                                       KernelClass unrolled, KernelClass fused,
+                                       PipelineCounts pipelines) {
+  std::vector<Kernels> candidates;
+  const auto add = [&](bool u, bool f) {
+    const KernelClass k = !u ? KernelClass::Plain : (f ? fused : unrolled);
+    const int count = !u ? pipelines.plain : (f ? pipelines.fused : pipelines.unrolled);
+    candidates.push_back({u, f, fixed_cost(driver, k, count)});
+  };
+  add(unroll, fuse);
+  if (fuse && unroll) add(true, false);
+  if (unroll) add(false, false);
+  return candidates;
+}
+
+std::uint64_t limit_reserve(std::uint64_t limit) {
+  return std::min(limit / 2, limit / 8 + (std::uint64_t{4} << 20));
+}
+
+Kernels pick_kernels(const std::vector<Kernels>& candidates, std::uint64_t limit,
+                     std::uint64_t held, std::uint64_t least, const std::string& device) {
+  const std::uint64_t budget = limit - limit_reserve(limit);
+  const std::uint64_t room = budget > held ? budget - held : 0;
+  for (const Kernels& k : candidates)
+    if (k.cost.total() + least <= room) return k;
+  const Kernels& cheapest = candidates.back();
+  if (cheapest.cost.total() + least / 8 <= room) return cheapest;
+  // From 64 MiB on the limit L keeps L/8 + 4 MiB: L * 7/8 - 4 MiB must hold the rest.
+  const std::uint64_t need = cheapest.cost.total() + held + least;
+  const std::uint64_t smallest = (((need + (std::uint64_t{4} << 20)) / 7 * 8 >> 20) + 1) << 20;
+  throw CapacityError("the memory limit of " + format_bytes(limit) +
+                          " does not hold the process: before any data it needs " +
+                          format_bytes(cheapest.cost.total()) + " on " + device + " (" +
+                          describe(cheapest.cost) + "), and the job's data " +
+                          format_bytes(held + least) + " more; the limit must be " +
+                          format_bytes(smallest) + " at least",
+                      smallest);
 }
 
 std::string kernel_class_name(KernelClass kernel) {

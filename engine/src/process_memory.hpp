@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace subdiv {
 
@@ -39,6 +40,34 @@ struct FixedCost {
 };
 inline constexpr std::uint64_t kPipelineResidue = std::uint64_t{16} << 20;
 FixedCost fixed_cost(std::uint64_t driver, KernelClass kernel, int pipelines);
+
+// The kernels a job runs and what compiling them costs the process.
+struct Kernels {
+  bool unroll = false;  // the unrolled kernel (masks: unroll_mask_kernel; IFS: plan.group > 0)
+  bool fuse = false;    // levels fused (fuse_levels)
+  FixedCost cost;
+};
+
+// The kernels a job may run, the fastest first: those it prefers (`unroll`, `fuse`), then
+// without fusion, then the plain kernel. `unrolled`, `fused`: the classes of its unrolled
+// kernel, alone and with fused levels; `pipelines`: how many each of the plain, the unrolled
+// and the fused kernel compiles.
+struct PipelineCounts {
+  int plain = 1, unrolled = 1, fused = 1;
+};
+std::vector<Kernels> kernel_candidates(std::uint64_t driver, bool unroll, bool fuse,
+                                       KernelClass unrolled, KernelClass fused,
+                                       PipelineCounts pipelines);
+
+// What a memory limit keeps free for the working memory its accounting does not see: 1/8 of
+// itself and 4 MiB, at most half of it (measured on lavapipe, docs/memory.md).
+std::uint64_t limit_reserve(std::uint64_t limit);
+
+// The first of `candidates` whose fixed cost leaves, within `limit` less its reserve, `least`
+// bytes for the data besides `held`; else the last, the cheapest, where it leaves an eighth of
+// that; else CapacityError with the figures and the smallest limit that would do.
+Kernels pick_kernels(const std::vector<Kernels>& candidates, std::uint64_t limit,
+                     std::uint64_t held, std::uint64_t least, const std::string& device);
 
 // "the unrolled mask kernel", for messages and --dry-run.
 std::string kernel_class_name(KernelClass kernel);

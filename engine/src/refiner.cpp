@@ -110,13 +110,6 @@ std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& cu
   return static_cast<std::uint64_t>(std::min(total, 1e19));
 }
 
-// The kernels a job runs and what compiling them costs the process (process_memory.hpp).
-struct Kernels {
-  bool unroll = false;  // the unrolled kernel (masks: unroll_mask_kernel; IFS: plan.group > 0)
-  bool fuse = false;    // levels fused (fuse_levels)
-  FixedCost cost;
-};
-
 // The first output points a chunk's data costs at most per coordinate: two levels of the
 // backend's scalars and two results in doubles (streamer.cpp's first guess).
 std::uint64_t data_bytes(std::uint64_t points, int dim, Precision precision, bool device) {
@@ -520,8 +513,7 @@ class Refiner::Impl {
     memory.limit = options.memory_limit.value_or(~std::uint64_t{0} >> 2);
     // A given limit keeps 1/8 of itself and 4 MiB (at most half of it) for the process's
     // working memory beside the job's data; measured on lavapipe (tests/test_cli_stream.cpp).
-    if (options.memory_limit)
-      memory.reserve = std::min(memory.limit / 2, memory.limit / 8 + (std::uint64_t{4} << 20));
+    if (options.memory_limit) memory.reserve = limit_reserve(memory.limit);
     memory.held = held;
     if (options.limit_covers_process) memory.fixed = kernels.cost.total();
     memory.scalar_bytes = vulkan_ && options.precision == Precision::F32 ? 4 : 8;
@@ -541,17 +533,10 @@ class Refiner::Impl {
     // Blocks of 24 outputs in 2-D compile dearest of the one-level kernels (docs/memory.md).
     const bool wide = curves.dim == 2 &&
                       one_level_block(scheme.support(), 2, options.precision) > min_mask_block(2);
-    std::vector<Kernels> candidates;
-    const auto add = [&](bool u, bool f) {
-      const KernelClass k = !u  ? KernelClass::Plain
-                            : f ? KernelClass::MaskFused
-                                : (wide ? KernelClass::MaskWide : KernelClass::MaskUnrolled);
-      // Two pipelines a step (a batch's, a single curve's); fused: the group's and the rest's.
-      candidates.push_back({u, f, fixed_cost(driver_bytes_, k, f ? 4 : 2)});
-    };
-    add(unroll, fuse);
-    if (fuse) add(unroll, false);
-    if (unroll) add(false, false);
+    // Two pipelines a step (a batch's, a single curve's); fused: the group's and the rest's.
+    const std::vector<Kernels> candidates = kernel_candidates(
+        driver_bytes_, unroll, fuse, wide ? KernelClass::MaskWide : KernelClass::MaskUnrolled,
+        KernelClass::MaskFused, {2, 2, 4});
     if (!streamed) return candidates.front();
     double last = 0;  // the last level's outputs
     for (std::size_t c = 0; c < curves.curve_count(); ++c)
@@ -559,8 +544,8 @@ class Refiner::Impl {
                                                scheme.support(), options.levels));
     const auto points =
         static_cast<std::uint64_t>(std::min(last, static_cast<double>(kOwnPipelineFrom)));
-    return pick_kernels(candidates, options, held + curves.coords.size() * sizeof(double),
-                        data_bytes(points, curves.dim, options.precision, true));
+    return pick(candidates, options, held + curves.coords.size() * sizeof(double),
+                data_bytes(points, curves.dim, options.precision, true));
   }
 
   // The kernels of an IFS job, as mask_kernels chooses them: the unrolled kernel where the
@@ -578,47 +563,23 @@ class Refiner::Impl {
     const bool fuse = unroll && options.levels >= 2 &&
                       fuse_levels(scheme, pieces, options, false) &&
                       fusable_two_levels(scheme).has_value();
-    std::vector<Kernels> candidates;
-    const auto add = [&](bool u, bool f) {
-      const KernelClass k =
-          !u ? KernelClass::Plain : (f ? KernelClass::IfsFused : KernelClass::IfsUnrolled);
-      // The level's pipeline, a large last level's (whole lines), and a fused pair's.
-      candidates.push_back({u, f, fixed_cost(driver_bytes_, k, !u ? 1 : f ? 3 : 2)});
-    };
-    add(unroll, fuse);
-    if (fuse) add(unroll, false);
-    if (unroll) add(false, false);
+    // The level's pipeline; unrolled, a large last level's too (whole lines); fused, a pair's.
+    const std::vector<Kernels> candidates = kernel_candidates(
+        driver_bytes_, unroll, fuse, KernelClass::IfsUnrolled, KernelClass::IfsFused, {1, 2, 3});
     if (!streamed) return candidates.front();
     double last = static_cast<double>(pieces.coords.size()) / pieces.dim;
     for (int l = 0; l < options.levels; ++l) last *= scheme.map_count();
     const auto points =
         static_cast<std::uint64_t>(std::min(last, static_cast<double>(kOwnPipelineFrom)));
-    return pick_kernels(candidates, options, held + pieces.coords.size() * sizeof(double),
-                        data_bytes(points, pieces.dim, options.precision, true));
+    return pick(candidates, options, held + pieces.coords.size() * sizeof(double),
+                data_bytes(points, pieces.dim, options.precision, true));
   }
 
-  // The first of `candidates` (the fastest first) whose fixed cost leaves `least` bytes of the
-  // limit for the data besides `held`, else the last, the cheapest, where it leaves any room;
-  // CapacityError, with the smallest limit that would do, when not even that.
-  Kernels pick_kernels(const std::vector<Kernels>& candidates, const RefineOptions& options,
-                       std::uint64_t held, std::uint64_t least) const {
+  // pick_kernels within the limit, when it bounds the process; else the preferred kernels.
+  Kernels pick(const std::vector<Kernels>& candidates, const RefineOptions& options,
+               std::uint64_t held, std::uint64_t least) const {
     if (!options.limit_covers_process || !options.memory_limit) return candidates.front();
-    const std::uint64_t budget = stream_memory(options, 0, Kernels{}).budget();
-    const std::uint64_t room = budget > held ? budget - held : 0;
-    for (const Kernels& k : candidates)
-      if (k.cost.total() + least <= room) return k;
-    const Kernels& cheapest = candidates.back();
-    if (cheapest.cost.total() + least / 8 <= room) return cheapest;
-    // The limit L keeps L/8 + 4 MiB free: L * 7/8 - 4 MiB must hold the fixed cost and data.
-    const std::uint64_t need = cheapest.cost.total() + held + least;
-    const std::uint64_t smallest = (((need + (std::uint64_t{4} << 20)) / 7 * 8 >> 20) + 1) << 20;
-    throw CapacityError("the memory limit of " + format_bytes(*options.memory_limit) +
-                            " does not hold the process: before any data it needs " +
-                            format_bytes(cheapest.cost.total()) + " on " + vulkan_->device().name +
-                            " (" + describe(cheapest.cost) + "), and the job's data " +
-                            format_bytes(held + least) + " more; the limit must be " +
-                            format_bytes(smallest) + " at least",
-                        smallest);
+    return pick_kernels(candidates, *options.memory_limit, held, least, vulkan_->device().name);
   }
 
   // The summary with the process's peak: the job's data plus what its kernels cost.
