@@ -6,6 +6,7 @@
 
 #include "kernel_params.h"
 #include "plan.hpp"
+#include "process_memory.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
 #include "test_support.hpp"
@@ -518,6 +519,39 @@ TEST(MaskPlan, MasksOfSevenToTenTapsTakeWiderBlocksAtOneLevel) {
         EXPECT_EQ(plan.steps[i].block, mask_step(scheme, plan.steps[i].levels, dim).block);
     }
   EXPECT_EQ(one_level_block(MaskScheme::four_point().support(), 2, Precision::F32), 24);
+}
+
+// The kernels a limit over the whole process allows: the preferred ones while their compile
+// leaves room for the data, then without fusion, then the plain kernel, then a refusal that
+// names the figures and the smallest limit that would do.
+TEST(ProcessMemory, KernelsStepDownUnderATightLimitAndARefusalNamesTheFigure) {
+  constexpr std::uint64_t MiB = std::uint64_t{1} << 20;
+  const std::vector<Kernels> candidates = kernel_candidates(
+      60 * MiB, true, true, KernelClass::MaskUnrolled, KernelClass::MaskFused, {2, 2, 4});
+  ASSERT_EQ(candidates.size(), 3u);
+  EXPECT_EQ(candidates[0].cost.total(), (60 + 336 + 3 * 16) * MiB);  // fused, four pipelines
+  EXPECT_EQ(candidates[1].cost.total(), (60 + 176 + 16) * MiB);      // unrolled, two
+  EXPECT_EQ(candidates[2].cost.total(), (60 + 28 + 16) * MiB);       // plain, two
+  EXPECT_FALSE(candidates[2].unroll || candidates[2].fuse);
+  const std::uint64_t held = 2 * MiB, least = 12 * MiB;
+  // A limit L keeps L/8 + 4 MiB: 1 GiB leaves 892 MiB, 512 MiB 444, 128 MiB 108.
+  EXPECT_TRUE(pick_kernels(candidates, 1024 * MiB, held, least, "dev").fuse);
+  const Kernels unrolled = pick_kernels(candidates, 512 * MiB, held, least, "dev");
+  EXPECT_TRUE(unrolled.unroll && !unrolled.fuse);
+  // 108 MiB holds the plain kernel's 104 MiB and the input, with less than `least` to spare.
+  EXPECT_FALSE(pick_kernels(candidates, 128 * MiB, held, least, "dev").unroll);
+  try {
+    pick_kernels(candidates, 96 * MiB, held, least, "dev");
+    FAIL() << "expected a CapacityError";
+  } catch (const CapacityError& e) {
+    // (104 + 2 + 12 + 4) MiB * 8/7, rounded up to a MiB.
+    EXPECT_EQ(e.needed_bytes(), 140 * MiB);
+    EXPECT_EQ(std::string(e.what()),
+              "the memory limit of 96.0 MiB does not hold the process: before any data it needs "
+              "104.0 MiB on dev (the Vulkan driver 60.0 MiB and compiling the plain kernel "
+              "44.0 MiB), and the job's data 14.0 MiB more; the limit must be 140.0 MiB at "
+              "least");
+  }
 }
 
 }  // namespace
