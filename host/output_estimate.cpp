@@ -78,8 +78,8 @@ OutputEstimate estimate_output(const Job& job, Format format, int digits, int sc
       curves ? static_cast<double>(job.curves.curve_count())
              : points / std::max(job.pieces.tuple_size, 1);
   const double input = points_at_level(job, 0);
-  e.basis =
-      "an estimate: " + std::to_string(digits) + " significant digits and 3 characters a number";
+  e.basis = "an estimate: " + std::to_string(digits) +
+            " significant digits and 3 characters a number, fewer for round numbers";
   switch (format) {
     case Format::Csv:
       e.bytes = csv_bytes(job, number, all_levels);
