@@ -26,63 +26,6 @@ constexpr int kMaxLevels = 64;
 // where the fused pipeline's compile must be earned back (BENCHMARKS.md, entry 16).
 constexpr std::uint64_t kFuseMasksFrom = std::uint64_t{1} << 27;
 
-// Refining one curve (or root piece) alone to find where its values overflow, for an error
-// message, is worth it up to this many points of its last level.
-constexpr double kLocateOverflowPoints = 1 << 22;
-
-FirstLevel first_overflow_level(const MaskScheme& scheme, const CurveBatch& curves, int levels,
-                                Precision precision) {
-  return [&scheme, &curves, levels, precision](std::size_t c) {
-    if (static_cast<double>(curves.curve_size(c)) * std::ldexp(1.0, levels) > kLocateOverflowPoints)
-      return -1;
-    CurveBatch one;
-    one.dim = curves.dim;
-    one.add_curve(curves.curve(c), curves.closed[c] != 0);
-    const std::vector<CurveBatch> all = reference::refine_curves(scheme, one, levels, true);
-    for (int l = 1; l <= levels; ++l)
-      if (first_out_of_range(all[l].coords, largest_value(precision)) != std::size_t(-1)) return l;
-    return -1;
-  };
-}
-
-FirstLevel first_overflow_level(const IfsScheme& scheme, const PieceBatch& pieces, int levels,
-                                Precision precision) {
-  return [&scheme, &pieces, levels, precision](std::size_t root) {
-    if (std::pow(static_cast<double>(scheme.map_count()), levels) * scheme.tuple_size >
-        kLocateOverflowPoints)
-      return -1;
-    PieceBatch one;
-    one.dim = pieces.dim;
-    one.tuple_size = pieces.tuple_size;
-    const std::span<const double> piece = pieces.piece(root);
-    one.coords.assign(piece.begin(), piece.end());
-    const std::vector<PieceBatch> all = reference::refine_pieces(scheme, one, levels, true);
-    for (int l = 1; l <= levels; ++l)
-      if (first_out_of_range(all[l].coords, largest_value(precision)) != std::size_t(-1)) return l;
-    return -1;
-  };
-}
-
-// Every level a job returns, checked: the first returned is the input when all_levels is set.
-void check_levels(const CurveResult& result, const MaskScheme& scheme, const CurveBatch& curves,
-                  const RefineOptions& options) {
-  const int first = options.levels + 1 - static_cast<int>(result.levels.size());
-  for (std::size_t i = 0; i < result.levels.size(); ++i)
-    check_result_range(result.levels[i], first + static_cast<int>(i), options.precision,
-                       first_overflow_level(scheme, curves, options.levels, options.precision));
-}
-
-void check_levels(const PieceResult& result, const IfsScheme& scheme, const PieceBatch& pieces,
-                  const RefineOptions& options) {
-  const int first = options.levels + 1 - static_cast<int>(result.levels.size());
-  for (std::size_t i = 0; i < result.levels.size(); ++i) {
-    const std::uint64_t per_root =
-        pieces.piece_count() == 0 ? 1 : result.levels[i].piece_count() / pieces.piece_count();
-    check_result_range(result.levels[i], first + static_cast<int>(i), per_root, options.precision,
-                       first_overflow_level(scheme, pieces, options.levels, options.precision));
-  }
-}
-
 void check_options(const RefineOptions& options) {
   if (options.levels < 0 || options.levels > kMaxLevels)
     throw InputError("levels: expected 0.." + std::to_string(kMaxLevels) + ", got " +

@@ -10,6 +10,7 @@
 
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
+#include "subdiv/scheme.hpp"
 
 namespace subdiv {
 
@@ -33,6 +34,19 @@ void check_result_range(const CurveBatch& level_batch, int level, Precision prec
                         const FirstLevel& first_level);
 void check_result_range(const PieceBatch& level_batch, int level, std::uint64_t pieces_per_root,
                         Precision precision, const FirstLevel& first_level);
+
+// The FirstLevel of a job's curves (or root pieces), found on the CPU reference; it keeps
+// references to the scheme and the batch.
+FirstLevel first_overflow_level(const MaskScheme& scheme, const CurveBatch& curves, int levels,
+                                Precision precision);
+FirstLevel first_overflow_level(const IfsScheme& scheme, const PieceBatch& pieces, int levels,
+                                Precision precision);
+
+// Every level a job returns, checked (the first is the input when all_levels is set).
+void check_levels(const CurveResult& result, const MaskScheme& scheme, const CurveBatch& curves,
+                  const RefineOptions& options);
+void check_levels(const PieceResult& result, const IfsScheme& scheme, const PieceBatch& pieces,
+                  const RefineOptions& options);
 
 // A sink that checks every streamed coordinate before it passes it on.
 class RangeCheckingSink : public ResultSink {
