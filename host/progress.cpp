@@ -54,7 +54,9 @@ void Progress::chunk_done(std::uint64_t done, std::uint64_t total) {
   std::lock_guard lock(mutex_);
   chunks_done_ = done;
   chunks_ = total;
-  draw();  // at most ten times a second, however small the chunks
+  // At most ten times a second, however small the chunks; but the last chunk is always shown,
+  // so that the last line reads "100%  chunk N/N", not the one before.
+  draw(done == total && total > 0);
 }
 
 void Progress::finish() {
@@ -66,12 +68,12 @@ void Progress::finish() {
   enabled_ = false;
 }
 
-void Progress::draw() {
+void Progress::draw(bool last) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   if (elapsed < after_s_) return;
-  if (std::chrono::duration<double>(now - last_draw_).count() < 0.1) return;
+  if (!last && std::chrono::duration<double>(now - last_draw_).count() < 0.1) return;
   last_draw_ = now;
   const double rate = elapsed > 0 ? static_cast<double>(points_) / elapsed : 0;
   const double fraction =

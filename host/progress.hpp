@@ -33,7 +33,8 @@ class Progress {
   static bool wanted(bool quiet, bool output_on_stdout);
 
  private:
-  void draw();  // redraws if enabled, past the delay and 0.1 s after the last
+  // Redraws if enabled, past the delay and 0.1 s after the last (`last`: whatever the time).
+  void draw(bool last = false);
 
   std::FILE* out_;
   bool enabled_;

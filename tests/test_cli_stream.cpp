@@ -1,11 +1,13 @@
 // subdiv refine streaming a job in chunks: the files are byte-identical to the unstreamed run's
 // in every streaming format, the process's peak memory stays near the limit, and the progress
-// line shows on a terminal only.
+// line shows on a terminal only, with the totals from its first line to its last.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
+#include "progress.hpp"
 #include "test_support.hpp"
 
 namespace subdiv::test {
@@ -163,6 +165,71 @@ TEST(Progress, OnATerminalOnly) {
                                   dir, {"SUBDIV_PROGRESS_AFTER=0"});
   EXPECT_EQ(piped.exit_code, 0);
   EXPECT_EQ(piped.err, "");
+}
+
+// Takes a stream and keeps nothing.
+class Discard : public ResultSink {
+ public:
+  void begin(const ResultLayout&) override {}
+  void write(std::span<const double>) override {}
+};
+
+// The lines a progress stream drew, without the escapes that start each.
+std::vector<std::string> drawn_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  const std::string start = "\r\033[K";
+  for (std::size_t at = text.find(start); at != std::string::npos;) {
+    const std::size_t next = text.find(start, at + start.size());
+    const std::string line = text.substr(at + start.size(), next - at - start.size());
+    if (!line.empty()) lines.push_back(line);
+    at = next;
+  }
+  return lines;
+}
+
+// A job streamed in 3 chunks: the first line knows there are 3 (it read "chunk 0/0" before the
+// first chunk was done) and the last reads 3/3 (it read "100%  chunk 2/3": the last chunk's
+// report came within 0.1 s of the previous line and was skipped).
+TEST(Progress, FirstLineHasTheTotalsAndTheLastOneIsComplete) {
+  ::setenv("SUBDIV_PROGRESS_AFTER", "0", 1);
+  std::vector<double> circle;
+  for (int i = 0; i < 32; ++i) {
+    circle.push_back(std::cos(0.2 * i));
+    circle.push_back(std::sin(0.2 * i));
+  }
+  CurveBatch curves;
+  curves.dim = 2;
+  curves.add_curve(circle, true);
+  RefinerOptions cpu;
+  cpu.backend = Backend::Cpu;
+  Refiner refiner(cpu);
+  RefineOptions options;
+  options.levels = 5;  // 1024 points
+  options.max_chunk_points = 400;
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* out = ::open_memstream(&text, &size);
+  ASSERT_NE(out, nullptr);
+  StreamReport report;
+  {
+    host::Progress progress(out, true);
+    Discard target;
+    host::ProgressSink sink(target, progress);
+    report = refiner.stream(MaskScheme::bspline(3), curves, options, sink);
+    progress.finish();
+  }
+  std::fclose(out);
+  const std::string shown(text, size);
+  std::free(text);
+  ::unsetenv("SUBDIV_PROGRESS_AFTER");
+  ASSERT_EQ(report.chunks, 3u);
+  const std::vector<std::string> lines = drawn_lines(shown);
+  ASSERT_GE(lines.size(), 2u) << shown;
+  EXPECT_EQ(lines.front(), "subdiv:   0%  chunk 0/3  0 of 1.0 k points  0 points/s  ? left")
+      << shown;
+  EXPECT_TRUE(lines.back().starts_with("subdiv: 100%  chunk 3/3  1.0 k of 1.0 k points  "))
+      << lines.back();
+  EXPECT_EQ(shown.substr(shown.size() - 4), "\r\033[K");  // erased at the end
 }
 
 }  // namespace

@@ -250,6 +250,7 @@ StreamReport run_curve_stream(const CurveStreamPlan& plan, const CurveBatch& inp
   layout.offsets = plan.offsets;
   layout.points = plan.offsets.back();
   sink.begin(layout);
+  sink.chunk_done(0, plan.chunks.size());  // the totals before the first chunk
 
   CurveBatch refined_split;
   if (plan.split_level > 0) backend.refine(input, plan.split_level, refined_split);
@@ -291,6 +292,7 @@ StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& inp
   layout.roots = input.piece_count();
   layout.points = plan.pieces * r;
   sink.begin(layout);
+  sink.chunk_done(0, plan.chunks.size());
 
   PieceBatch refined_split;
   if (plan.split_level > 0) backend.refine(input, plan.split_level, refined_split);

@@ -105,7 +105,8 @@ class ResultSink {
   virtual ~ResultSink() = default;
   virtual void begin(const ResultLayout& layout) = 0;
   virtual void write(std::span<const double> coords) = 0;
-  // After the writes of each chunk (for progress reports): `done` of `total` chunks.
+  // For progress reports: once with done = 0 right after begin(), then after the writes of
+  // each chunk: `done` of `total` chunks.
   virtual void chunk_done(std::uint64_t done, std::uint64_t total) {
     static_cast<void>(done);
     static_cast<void>(total);
