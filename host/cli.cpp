@@ -5,9 +5,13 @@
 #include <exception>
 #include <map>
 #include <new>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "cli_text.hpp"
 #include "commands.hpp"
+#include "commit.hpp"  // SUBDIV_COMMIT, generated at build time
 #include "host_error.hpp"
 #include "json_field.hpp"
 #include "output_file.hpp"
@@ -45,6 +49,85 @@ void apply_engine_names(EngineSettings& settings, const std::string& backend,
   settings.precision = precision == "f64" ? Precision::F64 : Precision::F32;
 }
 
+std::string joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return text;
+}
+
+// After a parse error: the command or long option argv names that does not exist, and the one
+// meant, if close. (CLI11 reports the first missing requirement instead, "A subcommand is
+// required" for `subdiv refin`.) The program's own options (--help, --version) take no values.
+std::optional<std::string> typo(const CLI::App& app, int argc, char** argv) {
+  int i = 1;
+  while (i < argc && argv[i][0] == '-') ++i;
+  if (i >= argc) return std::nullopt;
+  const std::string name = argv[i];
+  std::vector<std::string> commands;
+  const CLI::App* command = nullptr;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    commands.push_back(sub->get_name());
+    if (sub->get_name() == name) command = sub;
+  }
+  if (!command) {
+    const std::string guess = nearest(name, commands);
+    return "unknown command '" + name + "'; " +
+           (guess.empty() ? "expected " + joined(commands) + " (see subdiv --help)"
+                          : "did you mean '" + guess + "'?");
+  }
+  for (++i; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") break;
+    if (!arg.starts_with("--")) continue;
+    const std::size_t equals = arg.find('=');
+    const std::string option = arg.substr(2, equals == std::string::npos ? equals : equals - 2);
+    std::vector<std::string> options;
+    const CLI::Option* found = nullptr;
+    for (const CLI::Option* o : command->get_options())
+      for (const std::string& long_name : o->get_lnames()) {
+        options.push_back(long_name);
+        if (long_name == option) found = o;
+      }
+    if (!found) {
+      const std::string guess = nearest(option, options);
+      return "unknown option '--" + option + "' for subdiv " + name + "; " +
+             (guess.empty() ? "see subdiv help " + name : "did you mean '--" + guess + "'?");
+    }
+    if (found->get_type_size_max() > 0 && equals == std::string::npos) ++i;  // its value
+  }
+  return std::nullopt;
+}
+
+// `subdiv help [TOPIC]`: the program's help, a command's, or the spec format's.
+int print_help(const CLI::App& app, const std::string& topic) {
+  if (topic.empty()) {
+    // Not app.help(): with `help` parsed, that would show the help command's own help.
+    std::fputs(
+        app.get_formatter()->make_help(&app, app.get_name(), CLI::AppFormatMode::Normal).c_str(),
+        stdout);
+    return 0;
+  }
+  if (topic == "spec") {
+    std::fputs(spec_help().c_str(), stdout);
+    return 0;
+  }
+  std::vector<std::string> topics;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == topic) {
+      std::fputs(sub->help(app.get_name()).c_str(), stdout);
+      return 0;
+    }
+    topics.push_back(sub->get_name());
+  }
+  topics.emplace_back("spec");
+  const std::string guess = nearest(topic, topics);
+  return report(
+      "unknown help topic '" + topic + "'; " +
+          (guess.empty() ? "expected " + joined(topics) : "did you mean '" + guess + "'?"),
+      exit_code::bad_input);
+}
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
@@ -54,18 +137,21 @@ int run_cli(int argc, char** argv) {
       "subdiv: refine curves and fractals by subdivision on Vulkan compute shaders, "
       "with a double-precision CPU reference.",
       "subdiv"};
-  app.set_version_flag("--version", std::string("subdiv ") + subdiv::version());
+  app.set_version_flag("--version",
+                       std::string("subdiv ") + subdiv::version() + " (commit " SUBDIV_COMMIT ")");
   app.require_subcommand(1);
   app.footer(
       "Exit codes: 0 ok, 1 check found an error over tolerance, 2 bad input or usage, 3 device "
-      "or run-time failure, 130/143 interrupted by SIGINT/SIGTERM.");
+      "or run-time failure, 130/143 interrupted by SIGINT/SIGTERM. The spec format: subdiv "
+      "help spec.");
 
   RefineCommand refine;
   std::string refine_backend = "vulkan", refine_precision = "f32", refine_format;
   int refine_levels = 0;
   CLI::App* refine_app =
       app.add_subcommand("refine", "refine a JSON spec and write CSV, SVG, OBJ, NPY, PLY or raw");
-  refine_app->add_option("spec", refine.spec, "the JSON spec")->required();
+  refine_app->add_option("spec", refine.spec, "the JSON spec (subdiv help spec)")->required();
+  refine_app->footer("The spec format and the schemes: subdiv help spec.");
   refine_app
       ->add_option("-o,--output", refine.output,
                    "output file (.csv, .svg, .obj; .npy, .ply, .raw in the job's precision, "
@@ -107,7 +193,7 @@ int run_cli(int argc, char** argv) {
       "check",
       "run a spec on the CPU reference and on Vulkan; per level, the max error against "
       "the tolerance (exit 1 when over)");
-  check_app->add_option("spec", check.spec, "the JSON spec")->required();
+  check_app->add_option("spec", check.spec, "the JSON spec (subdiv help spec)")->required();
   CLI::Option* check_levels_option =
       check_app->add_option("--levels", check_levels, "levels (overrides the spec's \"levels\")");
   check_app->add_flag("--allow-non-affine", check.allow_non_affine,
@@ -145,12 +231,20 @@ int run_cli(int argc, char** argv) {
                    "seeded sample), full or sample")
       ->check(CLI::IsMember({"auto", "full", "sample"}));
 
+  std::string help_topic;
+  CLI::App* help_app = app.add_subcommand(
+      "help",
+      "this help, a command's (subdiv help refine) or the spec format's (subdiv help spec)");
+  help_app->add_option("topic", help_topic, "a command, or spec");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    if (const auto message = typo(app, argc, argv)) return report(*message, exit_code::bad_input);
     return report(std::string(e.what()) + " (see subdiv --help)", exit_code::bad_input);
   }
+  if (help_app->parsed()) return print_help(app, help_topic);
 
   try {
     if (refine_app->parsed()) {

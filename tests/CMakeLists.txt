@@ -20,6 +20,9 @@ foreach(src IN LISTS test_sources)
     target_link_libraries(${name} PRIVATE subdiv_host)
     add_dependencies(${name} subdiv)
   endif()
+  if(name STREQUAL "test_cli_help")  # runs cmake/WriteCommit.cmake outside a git checkout
+    target_compile_definitions(${name} PRIVATE SUBDIV_CMAKE_COMMAND="${CMAKE_COMMAND}")
+  endif()
   set(filter "")
   if(name STREQUAL "test_cli_stream")  # its peak-memory test runs alone, below
     set(filter TEST_FILTER "-StreamedMemory.*")

@@ -283,7 +283,8 @@ TEST(Demo, CpuBackend) {
 TEST(Usage, VersionAndHelp) {
   CliResult r = run_cli({"--version"});
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_EQ(r.out, std::string("subdiv ") + subdiv::version() + "\n");
+  EXPECT_EQ(r.out.rfind(std::string("subdiv ") + subdiv::version() + " (commit ", 0), 0u);
+  // (test_cli_help.cpp: the commit, the help command and typos.)
   r = run_cli({"--help"});
   EXPECT_EQ(r.exit_code, 0);
   for (const char* word : {"refine", "check", "devices", "demo", "Exit codes"})
