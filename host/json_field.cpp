@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <utility>
+#include <vector>
 
 #include "subdiv/error.hpp"
 
@@ -23,6 +24,66 @@ std::string quote_text(std::string_view text, std::size_t limit = 40) {
 }
 
 }  // namespace
+
+namespace {
+
+// Follows a parse down to where it fails: per open object the key being read, per open array
+// the index of the element being read.
+class PathTracker : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    open_.push_back({false, 0, {}});
+    return true;
+  }
+  bool key(string_t& key) override {
+    open_.back().key = key;
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override {
+    open_.push_back({true, 0, {}});
+    return true;
+  }
+  bool end_array() override { return close(); }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    for (const Open& o : open_)
+      path += o.array ? "[" + std::to_string(o.index) + "]" : (path.empty() ? "" : ".") + o.key;
+    return false;
+  }
+
+  std::string path;  // set at the error
+
+ private:
+  struct Open {
+    bool array;
+    std::size_t index;  // arrays: elements read
+    std::string key;    // objects: the last key
+  };
+  bool value() {
+    if (!open_.empty() && open_.back().array) ++open_.back().index;
+    return true;
+  }
+  bool close() {
+    open_.pop_back();
+    return value();
+  }
+  std::vector<Open> open_;
+};
+
+}  // namespace
+
+std::string failing_path(std::string_view text) {
+  PathTracker tracker;
+  nlohmann::json::sax_parse(text.begin(), text.end(), &tracker);
+  return tracker.path;
+}
 
 std::string one_line(std::string text) {
   for (char& ch : text)

@@ -55,6 +55,11 @@ class Field {
   std::string path_;
 };
 
+// The field path ("curves[0].points[1][0]") of the value at which parsing `text` as JSON fails,
+// for the errors nlohmann::json gives by byte offset only (a number beyond the range of double);
+// empty when it fails at the top level or not at all.
+std::string failing_path(std::string_view text);
+
 // Text that fits on one line: control characters (newlines included) become spaces.
 std::string one_line(std::string text);
 

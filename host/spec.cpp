@@ -479,11 +479,14 @@ Job parse_spec_text(std::string_view text, const std::string& label,
     if (const std::size_t close = message.find("] "); close != std::string::npos)
       message = message.substr(close + 2);
     throw InputError(one_line(label + ": malformed JSON: " + message));
-  } catch (const nlohmann::json::exception& e) {  // out_of_range: "number overflow parsing"
+  } catch (const nlohmann::json::exception& e) {  // out_of_range: "number overflow parsing 'X'"
+    // Named by its field, found by parsing again (the exception knows the byte offset only).
     std::string message = e.what();
-    if (const std::size_t close = message.find("] "); close != std::string::npos)
-      message = message.substr(close + 2);
-    throw InputError(one_line(label + ": " + message + " (numbers must be finite)"));
+    const std::size_t open = message.find('\''), close = message.rfind('\'');
+    if (open != std::string::npos && close > open)
+      message = message.substr(open + 1, close - open - 1) + " is outside the range of double";
+    const std::string path = failing_path(text);
+    throw InputError(one_line(label + ": " + (path.empty() ? "" : path + ": ") + message));
   }
   const Field root(document, label);
   root.expect_object(

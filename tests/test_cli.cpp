@@ -449,7 +449,7 @@ INSTANTIATE_TEST_SUITE_P(
                "got an empty array"},
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 2, "[[[0,0],[1,0],[1e400,1]]]"),
                {},
-               "spec.json: number overflow parsing '1e400' (numbers must be finite)"},
+               "spec.json: pieces[0][2][0]: 1e400 is outside the range of double"},
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 2, "[[[0,0],[1,0]]]"),
                {},
                "spec.json: pieces[0]: expected 3 points (the scheme's tuple size r = 3), got 2"},

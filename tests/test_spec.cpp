@@ -302,7 +302,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{curve_spec(kBsp, R"("curves": [{"points": [[0,0],[1,"a"]]}])"),
                 "spec.json: curves[0].points[1][1]: expected a number, got the string \"a\""},
         BadSpec{curve_spec(kBsp, R"("curves": [{"points": [[0,0],[1,1e999]]}])"),
-                "spec.json: number overflow parsing '1e999' (numbers must be finite)"},
+                "spec.json: curves[0].points[1][1]: 1e999 is outside the range of double"},
+        BadSpec{curve_spec(kBsp, R"("curves": [{"points": [[0,0],[1,2],[3,4]]},
+                {"closed": true, "points": [[0,0],[1,2],[3,4]]},
+                {"points": [[0,0],[1,1],[2,2],[-1e309,3]]}])"),
+                "spec.json: curves[2].points[3][0]: -1e309 is outside the range of double"},
+        BadSpec{R"({"scheme": {"type": "mask", "mask": [1, 2, 1], "denominator": 1e309}})",
+                "spec.json: scheme.denominator: 1e309 is outside the range of double"},
+        BadSpec{"1e309", "spec.json: 1e309 is outside the range of double"},
         BadSpec{curve_spec(kBsp, R"("curves": [{"points": [[0,0],[1,1],[2,2]]}])"),
                 "spec.json: curves[0].points: an open curve needs at least 4 points for the "
                 "bspline degree 3 mask (support K = 5, so N > K - 2), got 3; add points, close "
