@@ -471,11 +471,12 @@ INSTANTIATE_TEST_SUITE_P(
                "spec.json: levels: the job needs about 871.4 KiB (level 8 has 19683 points of 2 "
                "coordinates), over the memory limit of 64.0 KiB (--memory-limit 64K); lower the "
                "levels or raise --memory-limit"},
-        // A streamed job that cannot fit even in the smallest chunks fails up front.
+        // A streamed job that cannot fit even in the smallest chunks fails up front, naming
+        // the levels and the most that fit (test_cli_messages.cpp: more of these).
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 8),
                {"--memory-limit", "4K"},
-               "spec.json: the job does not fit in 4.0 KiB even in the smallest chunks: the split "
-               "level needs 307.6 KiB with the input"}));
+               "spec.json: levels: 8 levels do not fit in 4.0 KiB even in the smallest chunks "
+               "(the split level needs 307.6 KiB with the input); at most 1 do"}));
 
 TEST(BadInput, NonAffineAcceptedWhenAllowed) {
   const fs::path dir = temp_dir();

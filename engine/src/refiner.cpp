@@ -186,7 +186,8 @@ class Refiner::Impl {
     if (vulkan_) check_precision(options.precision);
     const auto backend = curve_backend(scheme, curves, options);
     const StreamMemory memory = stream_memory(options, held);
-    const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+    const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend,
+                                                curve_backends(scheme, curves, options));
     const MemoryReuse reuse(vulkan());
     return run_curve_stream(plan, curves, options.levels, backend, sink);
   }
@@ -239,7 +240,8 @@ class Refiner::Impl {
     const auto backend =
         piece_backend(scheme, options, fuse_levels(scheme, pieces, options, false));
     const StreamMemory memory = stream_memory(options, held);
-    const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+    const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend,
+                                                piece_backends(scheme, pieces, options));
     const MemoryReuse reuse(vulkan());
     return run_piece_stream(plan, pieces, options.levels, backend, sink);
   }
@@ -314,7 +316,8 @@ class Refiner::Impl {
       check_open_curves(scheme, curves, options.levels);
       const auto backend = curve_backend(scheme, curves, options);
       const StreamMemory memory = stream_memory(options, 0);
-      stream_plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+      stream_plan = plan_curve_job(scheme, curves, options.levels, memory, backend,
+                                   curve_backends(scheme, curves, options));
       peak = stream_peak(*stream_plan, curves, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
@@ -359,7 +362,8 @@ class Refiner::Impl {
       const auto backend =
           piece_backend(scheme, options, fuse_levels(scheme, pieces, options, false));
       const StreamMemory memory = stream_memory(options, 0);
-      stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+      stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend,
+                                   piece_backends(scheme, pieces, options));
       peak = stream_peak(*stream_plan, pieces, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
@@ -439,6 +443,7 @@ class Refiner::Impl {
     // working memory beside the job's data; measured on lavapipe (tests/test_cli_stream.cpp).
     if (options.memory_limit)
       memory.reserve = std::min(memory.limit / 2, memory.limit / 8 + (std::uint64_t{4} << 20));
+    memory.limited = options.memory_limit.has_value();
     memory.held = held;
     memory.scalar_bytes = vulkan_ && options.precision == Precision::F32 ? 4 : 8;
     memory.max_chunk_points = options.max_chunk_points;
@@ -523,6 +528,24 @@ class Refiner::Impl {
 
   // The backend a streamed mask job's chunks run on. Every chunk gets the kernel and the fused
   // groups the whole job would (plan.unrolled, fuse_levels), so that it computes the same numbers.
+  // The backends of the same job with other levels (for the most levels that fit).
+  BackendAt<CurveBatch> curve_backends(const MaskScheme& scheme, const CurveBatch& curves,
+                                       const RefineOptions& options) {
+    return [this, &scheme, &curves, options](int levels) {
+      RefineOptions at = options;
+      at.levels = levels;
+      return curve_backend(scheme, curves, at);
+    };
+  }
+  BackendAt<PieceBatch> piece_backends(const IfsScheme& scheme, const PieceBatch& pieces,
+                                       const RefineOptions& options) {
+    return [this, &scheme, &pieces, options](int levels) {
+      RefineOptions at = options;
+      at.levels = levels;
+      return piece_backend(scheme, at, fuse_levels(scheme, pieces, at, false));
+    };
+  }
+
   StreamBackend<CurveBatch> curve_backend(const MaskScheme& scheme, const CurveBatch& curves,
                                           const RefineOptions& options) {
     StreamBackend<CurveBatch> backend;

@@ -9,9 +9,7 @@ namespace subdiv {
 
 namespace {
 
-constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
-constexpr double kMaxStreamPoints = 17592186044416.0;  // 2^44 (140 TB of 2-D float32)
-constexpr double kMaxChunks = 16777216.0;              // 2^24
+constexpr double kMaxChunks = 16777216.0;  // 2^24
 
 // floor(a / b) for b > 0 and a of either sign.
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {

@@ -67,6 +67,11 @@ struct PieceStreamPlan {
   std::vector<PieceChunk> chunks;
 };
 
+// The most output points a stream plans (2^44: 140 TB of 2-D float32) and the most pieces or
+// points of one curve it counts (sizes saturate there).
+inline constexpr double kMaxStreamPoints = 17592186044416.0;
+inline constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+
 // Plans chunks of at most `chunk_pieces` output pieces for `roots` pieces under `maps` maps
 // refined `levels` times. When split, an even number of levels lies below the split level, so
 // that a chunk's fused pairs of levels are the whole job's.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <future>
 #include <memory>
 #include <string>
@@ -46,22 +47,57 @@ std::uint64_t host_bytes(const CurveChunk& chunk, const CurveBatch& batch, int l
          2 * (chunk.produced * dim * kDouble + chunk.parts.size() * per_curve);
 }
 
-// Halves the chunk size until every chunk fits; `attempt(points)` returns the peak it holds or
-// throws CapacityError.
+// Halves the chunk size until every chunk fits; `attempt(points)` returns the plan or throws
+// CapacityError, which the smallest chunks' attempt passes on.
 template <typename Attempt>
-auto shrink_until_fits(std::uint64_t points, std::uint64_t smallest, const StreamMemory& memory,
-                       Attempt attempt) {
+auto shrink_until_fits(std::uint64_t points, std::uint64_t smallest, Attempt attempt) {
   for (;;) {
     try {
       return attempt(points);
-    } catch (const CapacityError& e) {
-      if (points / 2 < smallest)
-        throw CapacityError("the job does not fit in " + format_bytes(memory.limit) +
-                                " even in the smallest chunks: " + e.what(),
-                            e.needed_bytes());
+    } catch (const CapacityError&) {
+      if (points / 2 < smallest) throw;
       points /= 2;
     }
   }
+}
+
+// The most levels below `levels` whose job fits (`fits`, assumed monotone), -1 if not even 0.
+template <typename Fits>
+int most_levels(int levels, Fits fits) {
+  int lo = -1, hi = levels;
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    (fits(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+// Refuses a job that fewer levels would make fit, naming the levels as the cause: more outputs
+// (`outputs`, the job's points or pieces: `unit`) than a plan counts, else too much memory.
+// When not even 0 levels fit, it is not the levels' doing: the error as it came.
+[[noreturn]] void refuse(const CapacityError& e, int levels, int most, double outputs,
+                         const char* unit, const StreamMemory& memory) {
+  const std::string within =
+      memory.limited ? "in " + format_bytes(memory.limit) : std::string("in memory");
+  if (most < 0)
+    throw CapacityError(
+        "the job does not fit " + within + " even in the smallest chunks: " + e.what(),
+        e.needed_bytes());
+  std::string why = std::to_string(levels) + " levels ";
+  if (outputs > static_cast<double>(kSaturated)) {
+    why += std::string("make more than 2^62 ") + unit;
+  } else if (outputs > kMaxStreamPoints) {
+    char count[32];
+    std::snprintf(count, sizeof count, "%.3g ", outputs);
+    why += "make " + (count + std::string(unit)) + ", more than the 2^44 a stream holds";
+  } else {
+    throw CapacityError("levels: " + why + "do not fit " + within +
+                            " even in the smallest chunks (" + e.what() + "); at most " +
+                            std::to_string(most) + " do",
+                        e.needed_bytes());
+  }
+  throw CapacityError("levels: " + why + "; at most " + std::to_string(most) + " fit " + within,
+                      e.needed_bytes());
 }
 
 std::uint64_t remaining(const StreamMemory& memory, std::uint64_t used, const char* what) {
@@ -191,20 +227,34 @@ CurveBatch chunk_batch(const CurveChunk& chunk, const CurveBatch& split, bool wi
   return batch;
 }
 
-CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input, int levels,
+namespace {
+
+// The job's total outputs (points), in floating point: refined sizes saturate at 2^62 each.
+double curve_outputs(const MaskScheme& scheme, const CurveBatch& input, int levels) {
+  double outputs = 0;
+  for (std::size_t c = 0; c < input.curve_count(); ++c)
+    outputs += static_cast<double>(
+        refined_size(input.curve_size(c), input.closed[c] != 0, scheme.support(), levels));
+  return outputs;
+}
+
+double piece_outputs(const IfsScheme& scheme, const PieceBatch& input, int levels) {
+  double total = static_cast<double>(input.piece_count());
+  for (int l = 0; l < levels; ++l) total *= scheme.map_count();
+  return total;
+}
+
+CurveStreamPlan plan_curves_at(const MaskScheme& scheme, const CurveBatch& input, int levels,
                                const StreamMemory& memory,
                                const StreamBackend<CurveBatch>& backend) {
   std::vector<std::uint64_t> sizes(input.curve_count());
   for (std::size_t c = 0; c < sizes.size(); ++c) sizes[c] = input.curve_size(c);
-  double outputs = 0;  // in floating point: refined sizes saturate at 2^62 each
-  for (std::size_t c = 0; c < sizes.size(); ++c)
-    outputs +=
-        static_cast<double>(refined_size(sizes[c], input.closed[c] != 0, scheme.support(), levels));
-  const auto total = static_cast<std::uint64_t>(std::min(outputs, 4e18));
+  const auto total =
+      static_cast<std::uint64_t>(std::min(curve_outputs(scheme, input, levels), 4e18));
   const std::uint64_t guess =
       std::max<std::uint64_t>(64, first_guess(memory, memory.held + batch_bytes(input),
                                               static_cast<std::uint64_t>(input.dim), total));
-  return shrink_until_fits(guess, 64, memory, [&](std::uint64_t points) {
+  return shrink_until_fits(guess, 64, [&](std::uint64_t points) {
     CurveStreamPlan plan =
         plan_curve_stream(sizes, input.closed, scheme.support(), levels, points, backend.group);
     curve_peak(plan, input, levels, memory, backend);
@@ -212,24 +262,67 @@ CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input
   });
 }
 
-PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input, int levels,
+PieceStreamPlan plan_pieces_at(const IfsScheme& scheme, const PieceBatch& input, int levels,
                                const StreamMemory& memory,
                                const StreamBackend<PieceBatch>& backend) {
   const auto r = static_cast<std::uint64_t>(input.tuple_size);
-  double total = static_cast<double>(input.piece_count());
-  for (int l = 0; l < levels; ++l) total *= scheme.map_count();
+  const double total = piece_outputs(scheme, input, levels);
   StreamMemory per_piece = memory;  // the cap counts points; chunks of pieces hold r each
   if (memory.max_chunk_points > 0)
     per_piece.max_chunk_points = std::max<std::uint64_t>(1, memory.max_chunk_points / r);
   const std::uint64_t points = first_guess(per_piece, memory.held + batch_bytes(input),
                                            r * static_cast<std::uint64_t>(input.dim),
                                            static_cast<std::uint64_t>(std::min(total, 4e18)));
-  return shrink_until_fits(points, 1, memory, [&](std::uint64_t pieces) {
+  return shrink_until_fits(points, 1, [&](std::uint64_t pieces) {
     PieceStreamPlan plan =
         plan_piece_stream(input.piece_count(), scheme.map_count(), levels, pieces);
     piece_peak(plan, input, levels, memory, backend);
     return plan;
   });
+}
+
+// Whether the job planned by `plan(levels)` fits.
+template <typename Plan>
+auto fits(Plan plan) {
+  return [plan](int levels) {
+    try {
+      plan(levels);
+      return true;
+    } catch (const CapacityError&) {
+      return false;
+    }
+  };
+}
+
+}  // namespace
+
+CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input, int levels,
+                               const StreamMemory& memory, const StreamBackend<CurveBatch>& backend,
+                               const BackendAt<CurveBatch>& backend_at) {
+  const auto plan = [&](int l) {
+    return plan_curves_at(scheme, input, l, memory, backend_at ? backend_at(l) : backend);
+  };
+  try {
+    return plan_curves_at(scheme, input, levels, memory, backend);
+  } catch (const CapacityError& e) {
+    refuse(e, levels, most_levels(levels, fits(plan)), curve_outputs(scheme, input, levels),
+           "points", memory);
+  }
+}
+
+PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input, int levels,
+                               const StreamMemory& memory, const StreamBackend<PieceBatch>& backend,
+                               const BackendAt<PieceBatch>& backend_at) {
+  const auto plan = [&](int l) {
+    return plan_pieces_at(scheme, input, l, memory, backend_at ? backend_at(l) : backend);
+  };
+  try {
+    return plan_pieces_at(scheme, input, levels, memory, backend);
+  } catch (const CapacityError& e) {
+    // (A stream counts pieces against its 2^44 as a curve job counts points.)
+    refuse(e, levels, most_levels(levels, fits(plan)), piece_outputs(scheme, input, levels),
+           "pieces", memory);
+  }
 }
 
 StreamPeak stream_peak(const CurveStreamPlan& plan, const CurveBatch& input, int levels,

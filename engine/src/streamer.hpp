@@ -25,6 +25,7 @@ struct StreamMemory {
   std::uint64_t held = 0;              // held throughout by the caller (the input, a result)
   std::size_t scalar_bytes = 4;        // of the backend's levels
   std::uint64_t max_chunk_points = 0;  // 0: no cap beyond memory
+  bool limited = false;                // `limit` was given (else it is all there is)
 
   // What the job's data may take.
   std::uint64_t budget() const { return limit - std::min(reserve, limit); }
@@ -44,13 +45,18 @@ struct StreamBackend {
   int group = 1;
 };
 
-// A plan whose every chunk, and the split level, fits `memory`; CapacityError when none does.
+// A plan whose every chunk, and the split level, fits `memory`; CapacityError when none does,
+// which names the levels when fewer of them would fit ("levels: 40 levels make more than 2^62
+// pieces; at most 39 fit in 11.8 GiB"). `backend_at(l)`: the backend of the same job with l
+// levels (its fusion and kernels depend on them), for that search; empty: `backend`.
+template <typename Batch>
+using BackendAt = std::function<StreamBackend<Batch>(int levels)>;
 CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input, int levels,
-                               const StreamMemory& memory,
-                               const StreamBackend<CurveBatch>& backend);
+                               const StreamMemory& memory, const StreamBackend<CurveBatch>& backend,
+                               const BackendAt<CurveBatch>& backend_at = {});
 PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input, int levels,
-                               const StreamMemory& memory,
-                               const StreamBackend<PieceBatch>& backend);
+                               const StreamMemory& memory, const StreamBackend<PieceBatch>& backend,
+                               const BackendAt<PieceBatch>& backend_at = {});
 
 // The memory a plan holds at its peak, by the same accounting plan_*_job checks.
 struct StreamPeak {
