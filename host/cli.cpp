@@ -15,6 +15,7 @@
 #include "host_error.hpp"
 #include "json_field.hpp"
 #include "output_file.hpp"
+#include "subdiv/device.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/refine.hpp"
 
@@ -200,7 +201,8 @@ int run_cli(int argc, char** argv) {
                       "accept masks and maps that do not reproduce constants");
   add_engine_options(check_app, check.engine, unused_backend, check_precision, false);
 
-  app.add_subcommand("devices", "list the Vulkan devices and their key limits");
+  CLI::App* devices_app =
+      app.add_subcommand("devices", "list the Vulkan devices and their key limits");
 
   DemoCommand demo;
   std::string demo_backend = "vulkan", demo_precision = "f32";
@@ -245,6 +247,12 @@ int run_cli(int argc, char** argv) {
     return report(std::string(e.what()) + " (see subdiv --help)", exit_code::bad_input);
   }
   if (help_app->parsed()) return print_help(app, help_topic);
+  // Once, before any Vulkan instance, in place of the driver's own lines.
+  const bool vulkan = (refine_app->parsed() && refine_backend != "cpu") || check_app->parsed() ||
+                      (demo_app->parsed() && demo_backend != "cpu") || bench_app->parsed() ||
+                      devices_app->parsed();
+  if (const std::string notice = vulkan ? driver_cache_notice() : ""; !notice.empty())
+    std::fprintf(stderr, "subdiv: warning: %s\n", one_line(notice).c_str());
 
   try {
     if (refine_app->parsed()) {

@@ -1,8 +1,9 @@
-// Messages for jobs the program cannot do: a fractal with too many levels names them and the
+// Messages for what the program cannot do: a fractal with too many levels names them and the
 // most that fit (library and CLI), and a cache folder that cannot be written is one warning
 // instead of the driver's own lines.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -121,6 +122,52 @@ TEST(TooManyLevels, TheCliNamesTheSpecAndWritesNothing) {
                     dir)
                 .exit_code,
             2);
+}
+
+// A cache folder that cannot be made (its parent is a file: root, as tests may run, ignores
+// permission bits): one warning of subdiv's, none of the driver's ("Failed to create ... for
+// shader cache"), and the job runs.
+TEST(CacheFolder, UnwritableIsOneWarningAndTheDriverSaysNothing) {
+  const fs::path dir = temp_dir();
+  write_file(dir / "spec.json", R"({"scheme": {"type": "chaikin"}, "levels": 2,
+                                    "curves": [{"points": [[0,0],[1,1],[2,0]]}]})");
+  const fs::path bad = write_file(dir / "file", "not a folder") / "sub";
+  const std::string warning = "subdiv: warning: the shader cache folder " + bad.string() +
+                              "/mesa_shader_cache cannot be written (" + bad.string() +
+                              ": Not a directory); the driver's shader cache is off for this "
+                              "run (MESA_SHADER_CACHE_DISABLE=true)\n";
+  // "false" is Mesa's default, the cache on, whatever the environment the tests run in.
+  std::vector<std::vector<std::string>> envs{
+      {"MESA_SHADER_CACHE_DISABLE=false", "MESA_SHADER_CACHE_DIR=" + bad.string()}};
+  if (!std::getenv("MESA_SHADER_CACHE_DIR") && !std::getenv("MESA_GLSL_CACHE_DIR"))
+    envs.push_back({"MESA_SHADER_CACHE_DISABLE=false", "XDG_CACHE_HOME=" + bad.string()});
+  for (const std::vector<std::string>& env : envs) {
+    const CliResult refine = run_cli({"refine", "spec.json", "-o", "out.csv"}, dir, env);
+    EXPECT_EQ(refine.exit_code, 0) << env.back();
+    EXPECT_EQ(refine.err, warning) << env.back();
+    EXPECT_TRUE(fs::exists(dir / "out.csv"));
+    const CliResult devices = run_cli({"devices"}, dir, env);
+    EXPECT_EQ(devices.exit_code, 0);
+    EXPECT_EQ(devices.err, warning);
+    // The CPU reference loads no driver: nothing to say.
+    const CliResult cpu =
+        run_cli({"refine", "spec.json", "-o", "out.csv", "--backend", "cpu"}, dir, env);
+    EXPECT_EQ(cpu.exit_code, 0);
+    EXPECT_EQ(cpu.err, "");
+  }
+  // A folder that can be made: nothing either, and the cache is there.
+  const CliResult fine = run_cli(
+      {"refine", "spec.json", "-o", "out.csv"}, dir,
+      {"MESA_SHADER_CACHE_DISABLE=false", "MESA_SHADER_CACHE_DIR=" + (dir / "cache").string()});
+  EXPECT_EQ(fine.exit_code, 0);
+  EXPECT_EQ(fine.err, "");
+  EXPECT_TRUE(fs::is_directory(dir / "cache" / "mesa_shader_cache"));
+  // Turned off by the user: not checked.
+  const CliResult off = run_cli({"refine", "spec.json", "-o", "out.csv"}, dir,
+                                {"MESA_SHADER_CACHE_DISABLE=true", "XDG_CACHE_HOME=" + bad.string(),
+                                 "MESA_SHADER_CACHE_DIR=" + bad.string()});
+  EXPECT_EQ(off.exit_code, 0);
+  EXPECT_EQ(off.err, "");
 }
 
 }  // namespace

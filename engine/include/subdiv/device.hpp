@@ -69,4 +69,12 @@ class DeviceSelector {
 // Every Vulkan device present. Throws DeviceError when there is no loader or no device.
 std::vector<DeviceInfo> list_devices();
 
+// Mesa's drivers (lavapipe among them) keep a shader cache in $MESA_SHADER_CACHE_DIR, else
+// $XDG_CACHE_HOME, else ~/.cache (the home in the password database), and print "Failed to
+// create ... for shader cache" on stderr when they cannot make it. Before its first Vulkan
+// instance the engine checks that folder and, when it cannot be written, turns the cache off
+// (setenv MESA_SHADER_CACHE_DISABLE=true), so that the driver says nothing. Returns why, in one
+// line, or "" when the folder is fine or the cache is off already; the same at every call.
+std::string driver_cache_notice();
+
 }  // namespace subdiv

@@ -1,8 +1,15 @@
 #include "vulkan/context.hpp"
 
+#include <pwd.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 
 #include "vulkan/check.hpp"
 
@@ -85,6 +92,57 @@ VkInstance create_instance(const VkInstanceCreateInfo& info) {
   return instance;
 }
 
+// Whether a Mesa boolean variable is set to true (util/u_debug.c: 1, y, yes, t, true; anything
+// else leaves the default, on for the shader cache).
+bool mesa_true(const char* name) {
+  const char* value = std::getenv(name);
+  if (!value) return false;
+  for (const char* yes : {"1", "y", "yes", "t", "true"})
+    if (::strcasecmp(value, yes) == 0) return true;
+  return false;
+}
+
+// Where Mesa's shader cache lives (util/disk_cache_os.c): $MESA_SHADER_CACHE_DIR, else
+// $XDG_CACHE_HOME (even empty), else the password database's home + "/.cache" (not $HOME);
+// then "mesa_shader_cache" inside. Each folder is made with one mkdir, parent first.
+struct MesaCache {
+  std::string variable;  // the one that named the base ("" for the home)
+  std::vector<std::string> folders;
+};
+
+MesaCache mesa_cache() {
+  for (const char* variable : {"MESA_SHADER_CACHE_DIR", "MESA_GLSL_CACHE_DIR", "XDG_CACHE_HOME"})
+    if (const char* base = std::getenv(variable))
+      return {variable, {base, std::string(base) + "/mesa_shader_cache"}};
+  std::vector<char> buffer(16384);
+  passwd entry{}, *found = nullptr;
+  if (::getpwuid_r(::getuid(), &entry, buffer.data(), buffer.size(), &found) != 0 || !found)
+    return {};
+  const std::string base = std::string(found->pw_dir) + "/.cache";
+  return {"", {base, base + "/mesa_shader_cache"}};
+}
+
+// Why the last of the cache's folders cannot be made or written, or "" when it can.
+std::string unusable(const MesaCache& cache) {
+  for (const std::string& folder : cache.folders) {
+    if (folder.empty()) return cache.variable + " is empty";
+    struct stat st {};
+    if (::stat(folder.c_str(), &st) == 0) {
+      if (!S_ISDIR(st.st_mode)) return folder + " is not a folder";
+      continue;
+    }
+    if (errno != ENOENT) return folder + ": " + std::strerror(errno);
+    // Missing: Mesa makes it (and those below) if its parent is a folder it may write.
+    const std::string parent = std::filesystem::path(folder).parent_path().string();
+    if (::access(parent.empty() ? "." : parent.c_str(), W_OK | X_OK) != 0)
+      return "cannot create " + folder + ": " + std::strerror(errno);
+    return "";
+  }
+  if (!cache.folders.empty() && ::access(cache.folders.back().c_str(), W_OK | X_OK) != 0)
+    return cache.folders.back() + ": " + std::strerror(errno);
+  return "";
+}
+
 }  // namespace
 
 std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
@@ -100,6 +158,7 @@ std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
 }
 
 void load_loader() {
+  subdiv::driver_cache_notice();  // before a driver is loaded, so that it reads the variable
   static const VkResult result = volkInitialize();
   if (result != VK_SUCCESS)
     throw DeviceError(
@@ -285,3 +344,25 @@ Context::Context(const RefinerOptions& options) : counter_(std::make_unique<Vali
 ValidationReport Context::validation_report() const { return counter_->report(); }
 
 }  // namespace subdiv::vk
+
+namespace subdiv {
+
+std::string driver_cache_notice() {
+  // Once, before any instance: the variables must be set before a driver reads them.
+  static const std::string notice = [] {
+    if (vk::mesa_true("MESA_SHADER_CACHE_DISABLE") || vk::mesa_true("MESA_GLSL_CACHE_DISABLE"))
+      return std::string();
+    const vk::MesaCache cache = vk::mesa_cache();
+    const std::string why = vk::unusable(cache);
+    if (why.empty()) return why;
+    ::setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+    const std::string folder = cache.folders.front().empty()
+                                   ? "$" + cache.variable + "/mesa_shader_cache"
+                                   : cache.folders.back();
+    return "the shader cache folder " + folder + " cannot be written (" + why +
+           "); the driver's shader cache is off for this run (MESA_SHADER_CACHE_DISABLE=true)";
+  }();
+  return notice;
+}
+
+}  // namespace subdiv
