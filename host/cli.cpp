@@ -62,7 +62,13 @@ std::string joined(const std::vector<std::string>& names) {
 // required" for `subdiv refin`.) The program's own options (--help, --version) take no values.
 std::optional<std::string> typo(const CLI::App& app, int argc, char** argv) {
   int i = 1;
-  while (i < argc && argv[i][0] == '-') ++i;
+  for (; i < argc && argv[i][0] == '-'; ++i) {
+    const std::string arg = argv[i];
+    if (!arg.starts_with("--") || arg == "--help" || arg == "--version") continue;
+    const std::string guess = nearest(arg.substr(2), {"help", "version"});
+    return "unknown option '" + arg + "'; " +
+           (guess.empty() ? "see subdiv --help" : "did you mean '--" + guess + "'?");
+  }
   if (i >= argc) return std::nullopt;
   const std::string name = argv[i];
   std::vector<std::string> commands;

@@ -52,6 +52,8 @@ TEST(Usage, TyposNameTheCommandOrOptionMeant) {
        "unknown option '--allow-nonaffine' for subdiv check; did you mean '--allow-non-affine'?"},
       {{"refine", "s.json", "-o", "x.csv", "--frobnicate"},
        "unknown option '--frobnicate' for subdiv refine; see subdiv help refine"},
+      {{"--versoin"}, "unknown option '--versoin'; did you mean '--version'?"},
+      {{"--frobnicate", "refine"}, "unknown option '--frobnicate'; see subdiv --help"},
       {{"help", "refin"}, "unknown help topic 'refin'; did you mean 'refine'?"},
       {{"help", "specs"}, "unknown help topic 'specs'; did you mean 'spec'?"},
       {{"help", "frobnicate"},
