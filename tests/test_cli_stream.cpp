@@ -137,6 +137,19 @@ TEST(StreamedMemory, PeakResidentMemoryStaysNearTheLimit) {
   EXPECT_EQ(read_file(dir / "whole.npy"), read_file(dir / "big.npy"));
 }
 
+// The lines a progress stream drew, without the escapes that start each.
+std::vector<std::string> drawn_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  const std::string start = "\r\033[K";
+  for (std::size_t at = text.find(start); at != std::string::npos;) {
+    const std::size_t next = text.find(start, at + start.size());
+    const std::string line = text.substr(at + start.size(), next - at - start.size());
+    if (!line.empty()) lines.push_back(line);
+    at = next;
+  }
+  return lines;
+}
+
 // The progress line: on a terminal (util-linux `script` gives the program one) and only there,
 // never with --quiet.
 TEST(Progress, OnATerminalOnly) {
@@ -158,6 +171,16 @@ TEST(Progress, OnATerminalOnly) {
       EXPECT_TRUE(HasSubstr(shown, " left"));
       EXPECT_TRUE(HasSubstr(shown, "chunk "));
       EXPECT_TRUE(HasSubstr(shown, "\r\033[K"));  // erased at the end
+      // The totals from the first line, and the last chunk on the last.
+      const std::vector<std::string> lines = drawn_lines(shown);
+      ASSERT_GE(lines.size(), 2u) << shown;
+      EXPECT_TRUE(lines.front().starts_with("subdiv:   0%  chunk 0/")) << lines.front();
+      EXPECT_FALSE(lines.front().starts_with("subdiv:   0%  chunk 0/0 ")) << lines.front();
+      const std::string& last = lines.back();
+      const std::size_t slash = last.find('/');
+      ASSERT_NE(slash, std::string::npos) << last;
+      const std::string done = last.substr(20, slash - 20);  // after "subdiv: 100%  chunk "
+      EXPECT_TRUE(last.starts_with("subdiv: 100%  chunk " + done + "/" + done + "  ")) << last;
     }
   }
   // In a pipe, nothing.
@@ -173,19 +196,6 @@ class Discard : public ResultSink {
   void begin(const ResultLayout&) override {}
   void write(std::span<const double>) override {}
 };
-
-// The lines a progress stream drew, without the escapes that start each.
-std::vector<std::string> drawn_lines(const std::string& text) {
-  std::vector<std::string> lines;
-  const std::string start = "\r\033[K";
-  for (std::size_t at = text.find(start); at != std::string::npos;) {
-    const std::size_t next = text.find(start, at + start.size());
-    const std::string line = text.substr(at + start.size(), next - at - start.size());
-    if (!line.empty()) lines.push_back(line);
-    at = next;
-  }
-  return lines;
-}
 
 // A job streamed in 3 chunks: the first line knows there are 3 (it read "chunk 0/0" before the
 // first chunk was done) and the last reads 3/3 (it read "100%  chunk 2/3": the last chunk's
