@@ -283,7 +283,8 @@ TEST(Demo, CpuBackend) {
 TEST(Usage, VersionAndHelp) {
   CliResult r = run_cli({"--version"});
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_EQ(r.out, std::string("subdiv ") + subdiv::version() + "\n");
+  EXPECT_EQ(r.out.rfind(std::string("subdiv ") + subdiv::version() + " (commit ", 0), 0u);
+  // (test_cli_help.cpp: the commit, the help command and typos.)
   r = run_cli({"--help"});
   EXPECT_EQ(r.exit_code, 0);
   for (const char* word : {"refine", "check", "devices", "demo", "Exit codes"})
@@ -448,7 +449,7 @@ INSTANTIATE_TEST_SUITE_P(
                "got an empty array"},
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 2, "[[[0,0],[1,0],[1e400,1]]]"),
                {},
-               "spec.json: number overflow parsing '1e400' (numbers must be finite)"},
+               "spec.json: pieces[0][2][0]: 1e400 is outside the range of double"},
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 2, "[[[0,0],[1,0]]]"),
                {},
                "spec.json: pieces[0]: expected 3 points (the scheme's tuple size r = 3), got 2"},
@@ -470,11 +471,12 @@ INSTANTIATE_TEST_SUITE_P(
                "spec.json: levels: the job needs about 871.4 KiB (level 8 has 19683 points of 2 "
                "coordinates), over the memory limit of 64.0 KiB (--memory-limit 64K); lower the "
                "levels or raise --memory-limit"},
-        // A streamed job that cannot fit even in the smallest chunks fails up front.
+        // A streamed job that cannot fit even in the smallest chunks fails up front, naming
+        // the levels and the most that fit (test_cli_messages.cpp: more of these).
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 8),
                {"--memory-limit", "4K"},
-               "spec.json: the job does not fit in 4.0 KiB even in the smallest chunks: the split "
-               "level needs 307.6 KiB with the input"}));
+               "spec.json: levels: 8 levels do not fit in 4.0 KiB even in the smallest chunks "
+               "(the split level needs 307.6 KiB with the input); at most 1 do"}));
 
 TEST(BadInput, NonAffineAcceptedWhenAllowed) {
   const fs::path dir = temp_dir();

@@ -1,11 +1,13 @@
 // subdiv refine streaming a job in chunks: the files are byte-identical to the unstreamed run's
 // in every streaming format, the process's peak memory stays within the limit, and the progress
-// line shows on a terminal only.
+// line shows on a terminal only, with the totals from its first line to its last.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
+#include "progress.hpp"
 #include "test_support.hpp"
 
 namespace subdiv::test {
@@ -172,6 +174,19 @@ TEST(StreamedMemory, KernelsFitTheLimitOrTheJobIsRefused) {
   EXPECT_TRUE(HasSubstr(loose.out, "and compiling the unrolled mask kernel ")) << loose.out;
 }
 
+// The lines a progress stream drew, without the escapes that start each.
+std::vector<std::string> drawn_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  const std::string start = "\r\033[K";
+  for (std::size_t at = text.find(start); at != std::string::npos;) {
+    const std::size_t next = text.find(start, at + start.size());
+    const std::string line = text.substr(at + start.size(), next - at - start.size());
+    if (!line.empty()) lines.push_back(line);
+    at = next;
+  }
+  return lines;
+}
+
 // The progress line: on a terminal (util-linux `script` gives the program one) and only there,
 // never with --quiet.
 TEST(Progress, OnATerminalOnly) {
@@ -193,6 +208,16 @@ TEST(Progress, OnATerminalOnly) {
       EXPECT_TRUE(HasSubstr(shown, " left"));
       EXPECT_TRUE(HasSubstr(shown, "chunk "));
       EXPECT_TRUE(HasSubstr(shown, "\r\033[K"));  // erased at the end
+      // The totals from the first line, and the last chunk on the last.
+      const std::vector<std::string> lines = drawn_lines(shown);
+      ASSERT_GE(lines.size(), 2u) << shown;
+      EXPECT_TRUE(lines.front().starts_with("subdiv:   0%  chunk 0/")) << lines.front();
+      EXPECT_FALSE(lines.front().starts_with("subdiv:   0%  chunk 0/0 ")) << lines.front();
+      const std::string& last = lines.back();
+      const std::size_t slash = last.find('/');
+      ASSERT_NE(slash, std::string::npos) << last;
+      const std::string done = last.substr(20, slash - 20);  // after "subdiv: 100%  chunk "
+      EXPECT_TRUE(last.starts_with("subdiv: 100%  chunk " + done + "/" + done + "  ")) << last;
     }
   }
   // In a pipe, nothing.
@@ -201,6 +226,58 @@ TEST(Progress, OnATerminalOnly) {
               {"SUBDIV_PROGRESS_AFTER=0"});
   EXPECT_EQ(piped.exit_code, 0);
   EXPECT_EQ(piped.err, "");
+}
+
+// Takes a stream and keeps nothing.
+class Discard : public ResultSink {
+ public:
+  void begin(const ResultLayout&) override {}
+  void write(std::span<const double>) override {}
+};
+
+// A job streamed in 3 chunks: the first line knows there are 3 (it read "chunk 0/0" before the
+// first chunk was done) and the last reads 3/3 (it read "100%  chunk 2/3": the last chunk's
+// report came within 0.1 s of the previous line and was skipped).
+TEST(Progress, FirstLineHasTheTotalsAndTheLastOneIsComplete) {
+  ::setenv("SUBDIV_PROGRESS_AFTER", "0", 1);
+  std::vector<double> circle;
+  for (int i = 0; i < 32; ++i) {
+    circle.push_back(std::cos(0.2 * i));
+    circle.push_back(std::sin(0.2 * i));
+  }
+  CurveBatch curves;
+  curves.dim = 2;
+  curves.add_curve(circle, true);
+  RefinerOptions cpu;
+  cpu.backend = Backend::Cpu;
+  Refiner refiner(cpu);
+  RefineOptions options;
+  options.levels = 5;  // 1024 points
+  options.max_chunk_points = 400;
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* out = ::open_memstream(&text, &size);
+  ASSERT_NE(out, nullptr);
+  StreamReport report;
+  {
+    host::Progress progress(out, true);
+    Discard target;
+    host::ProgressSink sink(target, progress);
+    report = refiner.stream(MaskScheme::bspline(3), curves, options, sink);
+    progress.finish();
+  }
+  std::fclose(out);
+  const std::string shown(text, size);
+  std::free(text);
+  ::unsetenv("SUBDIV_PROGRESS_AFTER");
+  ASSERT_EQ(report.chunks, 3u);
+  const std::vector<std::string> lines = drawn_lines(shown);
+  ASSERT_GE(lines.size(), 2u) << shown;
+  EXPECT_EQ(lines.front(), "subdiv:   0%  chunk 0/3  0 of 1.0 k points  0 points/s  ? left")
+      << shown;
+  EXPECT_TRUE(lines.back().starts_with("subdiv: 100%  chunk 3/3  1.0 k of 1.0 k points  "))
+      << lines.back();
+  EXPECT_EQ(shown.substr(shown.size() - 4), "\r\033[K");  // erased at the end
 }
 
 }  // namespace

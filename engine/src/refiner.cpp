@@ -232,7 +232,8 @@ class Refiner::Impl {
     const Kernels kernels = mask_kernels(scheme, curves, options, held, true);
     const auto backend = curve_backend(scheme, curves, options, kernels);
     const StreamMemory memory = stream_memory(options, held, kernels);
-    const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+    const CurveStreamPlan plan = plan_curve_job(scheme, curves, options.levels, memory, backend,
+                                                curve_backends(scheme, curves, options, held));
     const MemoryReuse reuse(vulkan());
     RangeCheckingSink checked(
         sink, options.levels, options.precision,
@@ -292,7 +293,8 @@ class Refiner::Impl {
     const Kernels kernels = piece_kernels(scheme, pieces, options, held, true);
     const auto backend = piece_backend(scheme, options, kernels);
     const StreamMemory memory = stream_memory(options, held, kernels);
-    const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+    const PieceStreamPlan plan = plan_piece_job(scheme, pieces, options.levels, memory, backend,
+                                                piece_backends(scheme, pieces, options, held));
     const MemoryReuse reuse(vulkan());
     RangeCheckingSink checked(
         sink, options.levels, options.precision,
@@ -372,7 +374,8 @@ class Refiner::Impl {
       check_open_curves(scheme, curves, options.levels);
       const auto backend = curve_backend(scheme, curves, options, kernels);
       const StreamMemory memory = stream_memory(options, 0, kernels);
-      stream_plan = plan_curve_job(scheme, curves, options.levels, memory, backend);
+      stream_plan = plan_curve_job(scheme, curves, options.levels, memory, backend,
+                                   curve_backends(scheme, curves, options, 0));
       peak = stream_peak(*stream_plan, curves, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
@@ -445,7 +448,8 @@ class Refiner::Impl {
     if (streamed) {
       const auto backend = piece_backend(scheme, options, kernels);
       const StreamMemory memory = stream_memory(options, 0, kernels);
-      stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend);
+      stream_plan = plan_piece_job(scheme, pieces, options.levels, memory, backend,
+                                   piece_backends(scheme, pieces, options, 0));
       peak = stream_peak(*stream_plan, pieces, options.levels, memory, backend);
     }
     if (!stream_plan || (stream_plan->chunks.size() <= 1 && stream_plan->split_level == 0)) {
@@ -556,6 +560,7 @@ class Refiner::Impl {
     // A given limit keeps 1/8 of itself and 4 MiB (at most half of it) for the process's
     // working memory beside the job's data; measured on lavapipe (tests/test_cli_stream.cpp).
     if (options.memory_limit) memory.reserve = limit_reserve(memory.limit);
+    memory.limited = options.memory_limit.has_value();
     memory.held = held;
     if (options.limit_covers_process) memory.fixed = kernels.cost.total();
     memory.scalar_bytes = vulkan_ && options.precision == Precision::F32 ? 4 : 8;
@@ -711,6 +716,25 @@ class Refiner::Impl {
 
   // The backend a streamed mask job's chunks run on. Every chunk gets the kernel and the fused
   // groups the whole job would (plan.unrolled, fuse_levels), so that it computes the same numbers.
+  // The backends of the same job with other levels (for the most levels that fit).
+  // Its kernels too are the ones that job would choose within the limit (`held`: as stream()).
+  BackendAt<CurveBatch> curve_backends(const MaskScheme& scheme, const CurveBatch& curves,
+                                       const RefineOptions& options, std::uint64_t held) {
+    return [this, &scheme, &curves, options, held](int levels) {
+      RefineOptions at = options;
+      at.levels = levels;
+      return curve_backend(scheme, curves, at, mask_kernels(scheme, curves, at, held, true));
+    };
+  }
+  BackendAt<PieceBatch> piece_backends(const IfsScheme& scheme, const PieceBatch& pieces,
+                                       const RefineOptions& options, std::uint64_t held) {
+    return [this, &scheme, &pieces, options, held](int levels) {
+      RefineOptions at = options;
+      at.levels = levels;
+      return piece_backend(scheme, at, piece_kernels(scheme, pieces, at, held, true));
+    };
+  }
+
   StreamBackend<CurveBatch> curve_backend(const MaskScheme& scheme, const CurveBatch& curves,
                                           const RefineOptions& options, const Kernels& kernels) {
     StreamBackend<CurveBatch> backend;
