@@ -94,6 +94,13 @@ IndexedPieces indexed_job(Refiner& refiner, const Job& job, const RefineOptions&
   return with_label(job, [&] { return refiner.refine_indexed(job.ifs, job.pieces, options); });
 }
 
+JobSummary summarize_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
+  return with_label(job, [&] {
+    return job.family == Family::Curves ? refiner.summarize(job.mask, job.curves, options)
+                                        : refiner.summarize(job.ifs, job.pieces, options);
+  });
+}
+
 StreamReport stream_job(Refiner& refiner, const Job& job, const RefineOptions& options,
                         ResultSink& sink) {
   return with_label(job, [&] {

@@ -68,6 +68,8 @@ struct JobResult {
 JobResult run_job(Refiner& refiner, const Job& job, const RefineOptions& options);
 // The job's last level as an indexed mesh (Refiner::refine_indexed; IFS jobs).
 IndexedPieces indexed_job(Refiner& refiner, const Job& job, const RefineOptions& options);
+// The job's plan (Refiner::summarize), with the same error messages.
+JobSummary summarize_job(Refiner& refiner, const Job& job, const RefineOptions& options);
 // Streams the job's last level into `sink` (Refiner::stream), with the same error messages.
 StreamReport stream_job(Refiner& refiner, const Job& job, const RefineOptions& options,
                         ResultSink& sink);

@@ -65,8 +65,7 @@ namespace {
 void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOptions& options,
                 Format format, const EngineSettings& engine, const std::string& output) {
   const bool curves = job.family == Family::Curves;
-  const JobSummary summary = curves ? refiner.summarize(job.mask, job.curves, options)
-                                    : refiner.summarize(job.ifs, job.pieces, options);
+  const JobSummary summary = summarize_job(refiner, job, options);
   std::fprintf(out, "plan for %s: %s, %d level(s), %zu %s of dimension %d, %s on %s\n",
                job.label.c_str(), job.scheme_name().c_str(), job.levels,
                curves ? job.curves.curve_count() : job.pieces.piece_count(),

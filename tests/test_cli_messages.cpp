@@ -117,11 +117,14 @@ TEST(TooManyLevels, TheCliNamesTheSpecAndWritesNothing) {
                                   "--levels", "24", "--dry-run"},
                                  dir);
   EXPECT_EQ(fits.exit_code, 0) << fits.err;
-  EXPECT_EQ(run_cli({"refine", "spec.json", "-o", "out.npy", "--memory-limit", "1G", "--levels",
-                     "25", "--dry-run"},
-                    dir)
-                .exit_code,
-            2);
+  const CliResult over = run_cli({"refine", "spec.json", "-o", "out.npy", "--memory-limit", "1G",
+                                  "--levels", "25", "--dry-run"},
+                                 dir);
+  EXPECT_EQ(over.exit_code, 2);
+  // The dry run names the spec as the run does.
+  EXPECT_EQ(over.err,
+            "subdiv: error: spec.json: levels: 25 levels do not fit in 1.0 GiB even in the "
+            "smallest chunks (chunks of 1 points would be over 2^24 of them); at most 24 do\n");
 }
 
 // A cache folder that cannot be made (its parent is a file: root, as tests may run, ignores
