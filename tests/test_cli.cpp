@@ -476,7 +476,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{ifs(R"({"type": "ifs", "preset": "sierpinski"})", 8),
                {"--memory-limit", "4K"},
                "spec.json: levels: 8 levels do not fit in 4.0 KiB even in the smallest chunks "
-               "(the split level needs 307.6 KiB with the input); at most 1 do"}));
+               "(the split level needs 307.6 KiB with the input); at most 2 do"}));
 
 TEST(BadInput, NonAffineAcceptedWhenAllowed) {
   const fs::path dir = temp_dir();
