@@ -5,6 +5,7 @@
 
 #include "sizes.hpp"
 #include "subdiv/error.hpp"
+#include "subdiv/size_cast.hpp"
 
 namespace subdiv::host {
 
@@ -53,14 +54,13 @@ void check_size(const Job& job, Precision precision, Backend backend, bool all_l
   if (estimate.bytes <= static_cast<double>(limit)) return;
   char points[64];
   std::snprintf(points, sizeof points, "%.0f", estimate.output_points);
-  const double needed = std::min(estimate.bytes, 18446744073709551615.0);
   throw CapacityError(job.label + ": levels: the job needs about " + format_bytes(estimate.bytes) +
                           " (level " + std::to_string(job.levels) + " has " + points +
                           " points of " + std::to_string(job.dim()) +
                           " coordinates), over the memory limit of " +
                           format_bytes(static_cast<double>(limit)) + " (" + limit_source +
                           "); lower the levels or raise --memory-limit",
-                      static_cast<std::uint64_t>(needed));
+                      saturating_u64(estimate.bytes));
 }
 
 namespace {

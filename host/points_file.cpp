@@ -1,5 +1,6 @@
 #include "points_file.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -38,15 +39,45 @@ std::optional<std::vector<std::string_view>> split_fields(std::string_view line)
   return fields;
 }
 
+// For a number that from_chars finds out of range (below the least subnormal or above the
+// largest double): whether it is too small, by the sign of its decimal exponent, that of its
+// first significant digit plus the written one ("0.001e-400": -402).
+bool underflows(std::string_view number) {
+  std::size_t i = !number.empty() && number.front() == '-' ? 1 : 0;
+  long long exponent = 0;
+  bool significant = false, after_point = false;
+  for (; i < number.size() && number[i] != 'e' && number[i] != 'E'; ++i) {
+    if (number[i] == '.') {
+      after_point = true;
+    } else if (!after_point) {
+      significant = significant || number[i] != '0';
+      if (significant) ++exponent;
+    } else if (!significant) {
+      significant = number[i] != '0';
+      if (!significant) --exponent;
+    }
+  }
+  long long written = 0;  // saturated: "1e-99999999999999999999" still underflows
+  bool negative = false;
+  if (++i < number.size() && (number[i] == '-' || number[i] == '+')) negative = number[i++] == '-';
+  for (; i < number.size(); ++i) written = std::min(written * 10 + (number[i] - '0'), 1LL << 40);
+  return exponent + (negative ? -written : written) < 0;
+}
+
 // A number as the whole field: decimal or exponent form, an optional sign; "nan" and "inf"
-// parse (so that they can be refused as non-finite) but nothing else does.
+// parse (so that they can be refused as non-finite) but nothing else does. A number too small
+// for a double reads as zero of its sign, as in JSON specs; one too large reads as infinity.
 std::optional<double> parse_number(std::string_view field) {
   if (!field.empty() && field.front() == '+') field.remove_prefix(1);
   double value = 0;
   const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
-  if (error == std::errc::result_out_of_range) return HUGE_VAL;  // 1e999: not finite
-  if (error != std::errc() || end != field.data() + field.size() || field.empty())
-    return std::nullopt;
+  if (field.empty() || end != field.data() + field.size()) return std::nullopt;
+  if (error == std::errc::result_out_of_range) {
+    const bool negative = field.front() == '-';
+    if (underflows(field)) return negative ? -0.0 : 0.0;
+    return negative ? -HUGE_VAL : HUGE_VAL;  // 1e999: refused as not finite
+  }
+  if (error != std::errc()) return std::nullopt;
   return value;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "subdiv/error.hpp"
+#include "subdiv/size_cast.hpp"
 
 namespace subdiv::host {
 
@@ -42,8 +43,8 @@ std::uint64_t parse_size(const std::string& text, const std::string& option) {
     throw bad();
   }
   const double bytes = std::floor(value * scale);
-  if (bytes < 1 || bytes >= 18446744073709551615.0) throw bad();
-  return static_cast<std::uint64_t>(bytes);
+  if (bytes < 1 || bytes >= 0x1p64) throw bad();  // 2^64: the first size a uint64 cannot hold
+  return saturating_u64(bytes);
 }
 
 std::string format_bytes(double bytes) {

@@ -11,6 +11,7 @@
 
 #include "kernel_params.h"
 #include "subdiv/error.hpp"
+#include "subdiv/size_cast.hpp"
 
 namespace subdiv {
 
@@ -69,11 +70,7 @@ void check_total(std::uint64_t bytes, const PlanLimits& limits) {
 }
 
 void check_total_estimate(double bytes, const PlanLimits& limits) {
-  if (bytes > static_cast<double>(limits.memory)) {
-    const std::uint64_t needed =
-        bytes >= 1.8e19 ? ~std::uint64_t{0} : static_cast<std::uint64_t>(bytes);
-    check_total(needed, limits);
-  }
+  if (bytes > static_cast<double>(limits.memory)) check_total(saturating_u64(bytes), limits);
 }
 
 std::uint64_t curve_of_block(const std::vector<std::uint32_t>& blocks, std::uint64_t b) {
@@ -177,9 +174,9 @@ std::uint64_t parse_size(const std::string& text, const std::string& what) {
     scale = 1024.0 * 1024 * 1024;
   else if (!suffix.empty() && suffix != "B")
     used = 0;
-  if (used == 0 || !std::isfinite(value) || value <= 0 || value * scale > 1.8e19)
+  if (used == 0 || !std::isfinite(value) || value <= 0 || value * scale >= 0x1p64)
     throw InputError(what + ": expected a size such as 512M, 4G or 1048576, got '" + text + "'");
-  return static_cast<std::uint64_t>(value * scale);
+  return saturating_u64(value * scale);
 }
 
 PlanLimits PlanLimits::from_device(const DeviceInfo& device, bool texel_input) {
