@@ -11,6 +11,7 @@ endif()
 
 option(SUBDIV_WERROR "Treat warnings as errors" OFF)
 option(SUBDIV_BUILD_TESTS "Build the test suite" ON)
+# SUBDIV_SANITIZE (ASan + UBSan) and SUBDIV_FUZZ (the libFuzzer harnesses): docs/testing.md.
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -22,6 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 include(Volk)           # the static volk target (Debian ships only volk.h / volk.c)
 include(EmbedShaders)   # subdiv_embed_shaders()
+include(Sanitizers)     # SUBDIV_SANITIZE, SUBDIV_FUZZ
 
 add_library(subdiv_warnings INTERFACE)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -42,6 +44,9 @@ add_subdirectory(host)
 if(SUBDIV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SUBDIV_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 add_subdirectory(bench/micro)
 

@@ -2,7 +2,10 @@
 # One entry point for a fresh Debian 12 machine (as root, or with sudo):
 #   ./setup.sh demo   install what is missing, build (Release), run `subdiv demo`
 #   ./setup.sh test   install what is missing, build (Release), run the whole test suite
-# Under CI=true warnings are errors and the clang-format check runs before the tests.
+# Under CI=true warnings are errors, the clang-format check runs before the tests, and `test`
+# then also builds with ASan + UBSan and the libFuzzer harnesses (Clang) in build-sanitize,
+# fuzzes each harness for SUBDIV_FUZZ_SECONDS (60) and runs the sanitizer test subset
+# (docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")"
 mode=${1:-demo}
@@ -11,7 +14,7 @@ case "$mode" in demo|test|build) ;; *) echo "usage: $0 demo|test|build" >&2; exi
 packages=(cmake g++ make pkg-config libvulkan-dev mesa-vulkan-drivers glslang-tools libglm-dev
           libvulkan-volk-dev libgtest-dev libcli11-dev nlohmann-json3-dev
           vulkan-validationlayers libbenchmark-dev python3-numpy python3-scipy)
-[ "${CI:-}" = true ] && packages+=(clang-format)
+[ "${CI:-}" = true ] && packages+=(clang-format clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -32,6 +35,46 @@ werror=OFF
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSUBDIV_WERROR=$werror >/dev/null
 cmake --build "$build" -j"$(nproc)"
 
+# The sanitizer build: Clang with ASan + UBSan (every report fatal) and the fuzzers; each fuzzer
+# for a bounded time from its seed corpus, then the tests that do not need the largest jobs.
+sanitizer_checks() {
+  local dir=${SUBDIV_SANITIZE_BUILD_DIR:-build-sanitize}
+  local flags="-O1 -gline-tables-only"
+  echo "setup: sanitizer build in $dir"
+  CC=clang CXX=clang++ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
+    -DSUBDIV_SANITIZE=ON -DSUBDIV_FUZZ=ON -DSUBDIV_WERROR=ON >/dev/null
+  cmake --build "$dir" -j"$(nproc)"
+  local name work
+  for name in spec points_file npy; do
+    echo "setup: fuzzing $name for ${SUBDIV_FUZZ_SECONDS:-60} s"
+    work=$(mktemp -d)  # new inputs and any crash file go here, not into the committed corpus
+    local dict=()
+    [ -f tests/fuzz/$name.dict ] && dict=(-dict=tests/fuzz/$name.dict)
+    if ! "$dir/tests/fuzz/fuzz_$name" -max_total_time="${SUBDIV_FUZZ_SECONDS:-60}" -timeout=10 \
+        -rss_limit_mb=2048 -print_final_stats=1 "${dict[@]}" -artifact_prefix="$work/" \
+        "$work" "tests/fuzz/corpus/$name" </dev/null >"$work/log" 2>&1; then
+      tail -n 60 "$work/log"
+      echo "setup: fuzz_$name found a crash, a hang or a sanitizer report; inputs in $work" >&2
+      return 1
+    fi
+    grep -E "^stat::number_of_executed_units|^Done" "$work/log" || true
+    rm -rf "$work"
+  done
+  # The driver and the validation layer are not instrumented; preloaded, what their globals hold
+  # stays reachable after the loader unloads them (tests/sanitize/lsan.supp).
+  local lib=/usr/lib/$(gcc -print-multiarch)
+  echo "setup: sanitizer tests"
+  LD_PRELOAD="$lib/libvulkan_lvp.so $lib/libVkLayer_khronos_validation.so" \
+    LSAN_OPTIONS="suppressions=$PWD/tests/sanitize/lsan.supp" \
+    UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --test-dir "$dir" --output-on-failure -j"$(nproc)" -L "$sanitizer_tests"
+}
+# What the sanitizer build runs (ctest labels: one per test file): the unit tests of the
+# parsers, writers, planners and references, the CLI, and the GPU suites of moderate size; not
+# the million-point, large-job, benchmark and peak-memory tests (docs/testing.md).
+sanitizer_tests="^(fuzz|test_(spec|host_formats|host_inputs|plan|stream_plan|schemes|reference_ifs|reference_mask|device|cli|cli_inputs|gpu_ifs|gpu_mask|gpu_stream))$"
+
 case "$mode" in
   demo)
     "$build/host/subdiv" demo ;;
@@ -40,5 +83,6 @@ case "$mode" in
       echo "setup: clang-format check"
       git ls-files '*.cpp' '*.hpp' '*.h' | xargs clang-format --dry-run --Werror
     fi
-    ctest --test-dir "$build" --output-on-failure -j"$(nproc)" ;;
+    ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+    if [ "${CI:-}" = true ]; then sanitizer_checks; fi ;;
 esac
