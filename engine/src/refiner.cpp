@@ -11,6 +11,7 @@
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
 #include "subdiv/refine.hpp"
+#include "subdiv/size_cast.hpp"
 #include "vulkan/backend.hpp"
 #include "vulkan/ceilings.hpp"
 
@@ -106,7 +107,7 @@ std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& cu
     for (int l = 1; l <= levels; ++l)
       total += static_cast<double>(
           refined_size(curves.curve_size(c), curves.closed[c] != 0, scheme.support(), l));
-  return static_cast<std::uint64_t>(std::min(total, 1e19));
+  return saturating_u64(total);
 }
 
 // The chunks of a stream reuse their device memory (see VulkanBackend::reuse_memory) for the
@@ -460,13 +461,13 @@ class Refiner::Impl {
       points += static_cast<double>(refined_size(curves.curve_size(c), curves.closed[c] != 0,
                                                  scheme.support(), options.levels));
     const double bytes = points * curves.dim * sizeof(double);
-    return bytes >= 4e18 ? ~std::uint64_t{0} >> 2 : static_cast<std::uint64_t>(bytes);
+    return saturating_u64(bytes, ~std::uint64_t{0} >> 2);
   }
   static std::uint64_t result_bytes(const IfsScheme& scheme, const PieceBatch& pieces,
                                     const RefineOptions& options) {
     double bytes = static_cast<double>(pieces.coords.size()) * sizeof(double);
     for (int l = 0; l < options.levels; ++l) bytes *= scheme.map_count();
-    return bytes >= 4e18 ? ~std::uint64_t{0} >> 2 : static_cast<std::uint64_t>(bytes);
+    return saturating_u64(bytes, ~std::uint64_t{0} >> 2);
   }
 
   // An IFS job's plan on this backend: on Vulkan, pairs of levels fused where the two-level

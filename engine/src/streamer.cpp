@@ -8,12 +8,15 @@
 
 #include "plan.hpp"
 #include "subdiv/error.hpp"
+#include "subdiv/size_cast.hpp"
 
 namespace subdiv {
 
 namespace {
 
 constexpr std::uint64_t kDouble = sizeof(double);
+// Where output estimates saturate for planning: far beyond any job, and room to add to.
+constexpr std::uint64_t kMaxEstimate = 4'000'000'000'000'000'000;
 
 std::uint64_t batch_bytes(const CurveBatch& b) {
   return b.coords.size() * kDouble + b.offsets.size() * sizeof(std::size_t) + b.closed.size();
@@ -200,7 +203,7 @@ CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input
   for (std::size_t c = 0; c < sizes.size(); ++c)
     outputs +=
         static_cast<double>(refined_size(sizes[c], input.closed[c] != 0, scheme.support(), levels));
-  const auto total = static_cast<std::uint64_t>(std::min(outputs, 4e18));
+  const std::uint64_t total = saturating_u64(outputs, kMaxEstimate);
   const std::uint64_t guess =
       std::max<std::uint64_t>(64, first_guess(memory, memory.held + batch_bytes(input),
                                               static_cast<std::uint64_t>(input.dim), total));
@@ -221,9 +224,9 @@ PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input,
   StreamMemory per_piece = memory;  // the cap counts points; chunks of pieces hold r each
   if (memory.max_chunk_points > 0)
     per_piece.max_chunk_points = std::max<std::uint64_t>(1, memory.max_chunk_points / r);
-  const std::uint64_t points = first_guess(per_piece, memory.held + batch_bytes(input),
-                                           r * static_cast<std::uint64_t>(input.dim),
-                                           static_cast<std::uint64_t>(std::min(total, 4e18)));
+  const std::uint64_t points =
+      first_guess(per_piece, memory.held + batch_bytes(input),
+                  r * static_cast<std::uint64_t>(input.dim), saturating_u64(total, kMaxEstimate));
   return shrink_until_fits(points, 1, memory, [&](std::uint64_t pieces) {
     PieceStreamPlan plan =
         plan_piece_stream(input.piece_count(), scheme.map_count(), levels, pieces);
