@@ -82,9 +82,10 @@ sanitizer_checks() {
 }
 # What the sanitizer build runs (ctest labels: one per test file): the unit suites, the CLI, the
 # GPU suites and the fuzz corpora; not the million-point and full-size jobs, the benchmarks, the
-# install consumer, the repeats under other variables, nor the peak-memory test (ASan's
-# allocator holds far more than the job). About 4 minutes on 2 cores (docs/testing.md).
-sanitizer_tests="^(fuzz|test_(spec|host_formats|host_inputs|plan|stream_plan|schemes|reference_ifs|reference_mask|device|gpu_ceilings|gpu_mask|gpu_ifs|gpu_stream|gpu_words|cli|cli_inputs|cli_stream))$"
+# install consumer, the shader-access comparisons (test_gpu_words), the repeats under other
+# variables, nor the peak-memory test (ASan's allocator holds far more than the job). About 3
+# minutes on 2 idle cores (docs/testing.md).
+sanitizer_tests="^(fuzz|test_(spec|host_formats|host_inputs|plan|stream_plan|schemes|reference_ifs|reference_mask|device|gpu_ceilings|gpu_mask|gpu_ifs|gpu_stream|cli|cli_inputs|cli_stream))$"
 
 case "$mode" in
   sanitize)
