@@ -22,6 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using subdiv::test::CliResult;
+using subdiv::test::names_in;
 using subdiv::test::read_file;
 using subdiv::test::run_cli;
 using subdiv::test::temp_dir;
@@ -32,14 +33,6 @@ std::vector<std::string> lines_of(const std::string& text) {
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
-}
-
-// The names in a folder (to see that no output or temporary file was left behind).
-std::vector<std::string> names_in(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename());
-  std::sort(names.begin(), names.end());
-  return names;
 }
 
 // A 1-D open or closed curve spec of the given points.

@@ -22,17 +22,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using subdiv::test::CliResult;
+using subdiv::test::names_in;
 using subdiv::test::read_file;
 using subdiv::test::run_cli;
 using subdiv::test::temp_dir;
 using subdiv::test::write_file;
-
-std::vector<std::string> names_in(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename());
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 // A closed square refined twice by the cubic B-spline: 16 points.
 const char* const kSquare = R"({"scheme": {"type": "bspline", "degree": 3}, "levels": 2,

@@ -806,8 +806,9 @@ TEST(Ply, TuplesAsTheirPieceKind) {
         std::pair{PieceKind::Tetrahedron, tetrahedron}}) {
     SCOPED_TRACE(subdiv::host::piece_kind_name(kind));
     const fs::path path = temp_dir() / "q.ply";
+    const PieceKind piece = kind;  // a lambda may not capture a structured binding (Clang 14)
     write_with(path,
-               [&](std::FILE* f) { write_ply_pieces(f, quads, Precision::F32, "q.ply", kind); });
+               [&](std::FILE* f) { write_ply_pieces(f, quads, Precision::F32, "q.ply", piece); });
     const Ply ply = parse_ply(read_file(path));
     EXPECT_EQ(ply.header[2], std::string("comment subdiv pieces: 2 pieces of 4 points (") +
                                  subdiv::host::piece_kind_name(kind) + "), dim 1");

@@ -91,5 +91,7 @@ std::filesystem::path temp_dir();
 // Writes text to a file (creating folders), returns its path.
 std::filesystem::path write_file(const std::filesystem::path& path, const std::string& text);
 std::string read_file(const std::filesystem::path& path);
+// The names in a folder, sorted (to see that no output or temporary file was left behind).
+std::vector<std::string> names_in(const std::filesystem::path& dir);
 
 }  // namespace subdiv::test
