@@ -6,6 +6,7 @@
 #include <string>
 
 #include "number_format.hpp"
+#include "subdiv/error.hpp"
 
 namespace subdiv::host {
 
@@ -117,6 +118,17 @@ Styles make_styles(double px) {
 // Writes the document header; returns the styles for its scale.
 Styles write_header(SvgStream& svg, const Job& job, const Bounds& bounds) {
   double w = bounds.max_x - bounds.min_x, h = bounds.max_y - bounds.min_y;
+  // Points near ±1.8e308 span more than a double holds: no viewBox can frame them.
+  if (!std::isfinite(w) || !std::isfinite(h)) {
+    char x[2][40], y[2][40];
+    format_number(x[0], sizeof x[0], bounds.min_x, 3);
+    format_number(x[1], sizeof x[1], bounds.max_x, 3);
+    format_number(y[0], sizeof y[0], bounds.min_y, 3);
+    format_number(y[1], sizeof y[1], bounds.max_y, 3);
+    throw InputError(job.label + ": the points span more than a double holds (x " + x[0] + " to " +
+                     x[1] + ", y " + y[0] + " to " + y[1] +
+                     "), which no SVG viewBox can frame; scale the input or write another format");
+  }
   if (!(w > 0) && !(h > 0)) w = h = 1;
   const double pad = 0.04 * std::max(w, h);
   const double span = std::max(w, h);

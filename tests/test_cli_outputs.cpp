@@ -352,6 +352,23 @@ TEST(Outputs, Float64HoldsWhatFloat32Cannot) {
   EXPECT_TRUE(subdiv::test::HasSubstr(read_file(dir / "out.csv"), "e+40"));
 }
 
+// Finite points whose span a double cannot hold: the SVG's frame would be inf (its height an
+// int cast of NaN, undefined behaviour), so the picture is refused and nothing written.
+TEST(Outputs, SvgRefusesASpanBeyondDouble) {
+  const fs::path dir = temp_dir();
+  write_file(dir / "h.json", R"({"scheme": {"type": "bspline", "degree": 1}, "levels": 1,
+      "curves": [{"points": [[-1.7e308,0],[1.7e308,1e308]]}]})");
+  CliResult r = run_cli({"refine", "h.json", "-o", "h.svg", "--precision", "f64"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "subdiv: error: h.json: the points span more than a double holds (x -1.7e+308 to "
+            "1.7e+308, y 0 to 1e+308), which no SVG viewBox can frame; scale the input or write "
+            "another format\n");
+  EXPECT_EQ(names_in(dir), (std::vector<std::string>{"h.json"}));
+  r = run_cli({"refine", "h.json", "-o", "h.csv", "--precision", "f64"}, dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
 // --backend cpu --precision f32: the reference's doubles rounded to float32, in every format.
 TEST(Outputs, CpuFloat32IsRoundedToFloat32) {
   const fs::path dir = temp_dir();
