@@ -1,4 +1,4 @@
-file(GLOB engine_sources CONFIGURE_DEPENDS src/*.cpp src/reference/*.cpp src/vulkan/*.cpp)
+file(GLOB_RECURSE engine_sources CONFIGURE_DEPENDS src/*.cpp)
 add_library(engine STATIC ${engine_sources} $<TARGET_OBJECTS:subdiv_volk>
             $<TARGET_OBJECTS:subdiv_shaders>)
 add_library(subdiv::engine ALIAS engine)

@@ -344,10 +344,12 @@ TEST(MaskPlan, FusionLevelsFollowTheKernelLimits) {
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(13), 4), 2);
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(30), 4), 2);  // two levels: 94 taps
   EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(31), 4), 1);
+  // The settings a job reads from the environment lower it, for comparisons.
+  const auto policy = [] { return KernelPolicy::from_settings(Settings::from_environment()); };
   ScopedEnv fewer("SUBDIV_FUSE_LEVELS", "2");
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 2);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2, policy()), 2);
   ScopedEnv off("SUBDIV_FUSE_MASKS", "0");
-  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2), 1);
+  EXPECT_EQ(mask_fusion_levels(MaskScheme::bspline(3), 2, policy()), 1);
 }
 
 TEST(MaskPlan, NoFusionWhereNothingFuses) {

@@ -23,8 +23,8 @@ std::uint64_t round_up(std::uint64_t value, std::uint64_t alignment) {
   return (value + alignment - 1) / alignment * alignment;
 }
 
-void lower_from_env(const char* name, std::uint64_t& limit) {
-  if (const char* text = std::getenv(name)) limit = std::min(limit, parse_size(text, name));
+void lower(std::uint64_t& limit, const std::optional<std::uint64_t>& to) {
+  if (to) limit = std::min(limit, *to);
 }
 
 // Points of one curve after a step: A*N closed, A*N - K + A open (may be <= 0).
@@ -65,7 +65,7 @@ void check_level_capacity(int level, std::uint64_t points, int dim, std::size_t 
 void check_total(std::uint64_t bytes, const PlanLimits& limits) {
   if (bytes > limits.memory)
     throw CapacityError("the job needs " + format_bytes(bytes) + " of memory; it may hold " +
-                            format_bytes(limits.memory) + " (device memory or --memory-limit)",
+                            format_bytes(limits.memory) + " (device memory or memory_limit)",
                         bytes);
 }
 
@@ -156,29 +156,6 @@ MaskBlockGeometry mask_block_geometry(const MaskPlan& plan, int level, std::size
                   plan.steps[static_cast<std::size_t>(out.step)]);
 }
 
-std::uint64_t parse_size(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double value = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  std::string suffix = text.substr(used);
-  double scale = 1;
-  if (suffix == "K" || suffix == "k" || suffix == "KiB")
-    scale = 1024.0;
-  else if (suffix == "M" || suffix == "m" || suffix == "MiB")
-    scale = 1024.0 * 1024;
-  else if (suffix == "G" || suffix == "g" || suffix == "GiB")
-    scale = 1024.0 * 1024 * 1024;
-  else if (!suffix.empty() && suffix != "B")
-    used = 0;
-  if (used == 0 || !std::isfinite(value) || value <= 0 || value * scale >= 0x1p64)
-    throw InputError(what + ": expected a size such as 512M, 4G or 1048576, got '" + text + "'");
-  return saturating_u64(value * scale);
-}
-
 PlanLimits PlanLimits::from_device(const DeviceInfo& device, bool texel_input) {
   PlanLimits limits;
   limits.max_binding_bytes = device.max_storage_buffer_range;
@@ -195,12 +172,26 @@ PlanLimits PlanLimits::from_device(const DeviceInfo& device, bool texel_input) {
       device.max_allocation_size ? device.max_allocation_size : limits.max_allocation;
   limits.memory = device.device_memory;
   limits.local_size = std::min<std::uint32_t>(256, device.max_workgroup_size_x);
-  lower_from_env("SUBDIV_MAX_STORAGE_RANGE", limits.max_binding_bytes);
+  return limits;
+}
+
+PlanLimits PlanLimits::unlimited(std::uint64_t memory) {
+  PlanLimits limits;
+  limits.max_binding_bytes = ~std::uint64_t{0} >> 2;
+  limits.max_allocation = ~std::uint64_t{0} >> 2;
+  limits.max_groups = ~std::uint32_t{0};
+  limits.memory = memory;
+  return limits;
+}
+
+PlanLimits PlanLimits::lowered(const Settings& settings) const {
+  PlanLimits limits = *this;
+  lower(limits.max_binding_bytes, settings.max_storage_range);
   std::uint64_t groups = limits.max_groups;
-  lower_from_env("SUBDIV_MAX_WORKGROUP_COUNT", groups);
+  lower(groups, settings.max_workgroup_count);
   limits.max_groups = static_cast<std::uint32_t>(groups);
-  lower_from_env("SUBDIV_MAX_ALLOCATION", limits.max_allocation);
-  lower_from_env("SUBDIV_DEVICE_MEMORY", limits.memory);
+  lower(limits.max_allocation, settings.max_allocation);
+  lower(limits.memory, settings.device_memory);
   return limits;
 }
 
@@ -266,18 +257,13 @@ int input_room_before(const MaskWindow& w, bool closed) { return closed ? w.ghos
 
 int input_room_after(const MaskWindow& w, bool closed) { return closed ? w.ghost_after : 0; }
 
-bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels) {
-  std::uint64_t from = kOwnPipelineFrom;
-  // SUBDIV_UNROLL_FROM lowers (or raises) the threshold, so that tests cover both kernels.
-  if (const char* env = std::getenv("SUBDIV_UNROLL_FROM")) from = std::strtoull(env, nullptr, 10);
-  return support <= SUBDIV_MASK_MAX_FAST_SUPPORT && outputs_over_levels >= from;
+bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels,
+                        const KernelPolicy& policy) {
+  return support <= SUBDIV_MASK_MAX_FAST_SUPPORT && outputs_over_levels >= policy.unroll_from;
 }
 
-int mask_fusion_levels(const MaskScheme& scheme, int dim) {
-  if (const char* env = std::getenv("SUBDIV_FUSE_MASKS"); env && std::string(env) == "0") return 1;
-  int most = 4;
-  if (const char* env = std::getenv("SUBDIV_FUSE_LEVELS"))
-    most = std::clamp(std::atoi(env), 1, most);
+int mask_fusion_levels(const MaskScheme& scheme, int dim, const KernelPolicy& policy) {
+  const int most = std::clamp(policy.most_fused_levels, 1, 4);
   // One more level while the step that would make them fits the unrolled kernel: its mask
   // within the tap constants, its block within the largest (mask_step sizes both).
   int g = 1;
@@ -304,13 +290,15 @@ void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int le
 }
 
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
-                   Precision precision, const PlanLimits& limits, bool fuse) {
+                   Precision precision, const PlanLimits& limits, bool fuse,
+                   const KernelPolicy& policy) {
   MaskPlan plan;
   plan.dim = batch.dim;
   plan.support = scheme.support();
   // The steps: one level, and when fused, groups of G levels from the last and the L mod G
   // levels before them (see MaskPlan::steps).
-  plan.group = fuse && levels >= 2 ? std::min(mask_fusion_levels(scheme, plan.dim), levels) : 1;
+  plan.group =
+      fuse && levels >= 2 ? std::min(mask_fusion_levels(scheme, plan.dim, policy), levels) : 1;
   plan.steps.push_back(
       mask_step(scheme, 1, plan.dim, one_level_block(plan.support, plan.dim, precision)));
   if (levels % plan.group > 1)
@@ -452,13 +440,12 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   // support decides.
   std::uint64_t outputs = 0;
   for (std::size_t l = 1; l < plan.levels.size(); ++l) outputs += plan.levels[l].points;
-  plan.unrolled = unroll_mask_kernel(plan.support, outputs);
+  plan.unrolled = unroll_mask_kernel(plan.support, outputs, policy);
   return plan;
 }
 
-std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme) {
-  if (const char* env = std::getenv("SUBDIV_FUSE_IFS"); env && std::string(env) == "0")
-    return std::nullopt;
+std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme, const KernelPolicy& policy) {
+  if (!policy.fuse_ifs) return std::nullopt;
   const int m = scheme.map_count();
   if (m * m * scheme.tuple_size > SUBDIV_IFS_MAX_UNROLLED_SLOTS) return std::nullopt;
   IfsScheme two = scheme.two_levels();
@@ -603,22 +590,6 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
       lp.chunks.push_back({first, std::min(cap, parents - first)});
   }
   return plan;
-}
-
-std::string format_bytes(std::uint64_t bytes) {
-  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
-  double value = static_cast<double>(bytes);
-  int unit = 0;
-  while (value >= 1024 && unit < 6) {
-    value /= 1024;
-    ++unit;
-  }
-  char text[32];
-  if (unit == 0)
-    std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(bytes));
-  else
-    std::snprintf(text, sizeof text, "%.1f %s", value, units[unit]);
-  return text;
 }
 
 }  // namespace subdiv

@@ -11,16 +11,17 @@
 #include <vector>
 
 #include "kernel_params.h"
+#include "kernel_policy.hpp"
+#include "settings.hpp"
+#include "subdiv/bytes.hpp"
 #include "subdiv/device.hpp"
 #include "subdiv/geometry.hpp"
-#include "subdiv/refine.hpp"
+#include "subdiv/types.hpp"
 #include "subdiv/scheme.hpp"
 
 namespace subdiv {
 
-// The device limits the planner respects. from_device() lowers them by the environment
-// overrides SUBDIV_MAX_STORAGE_RANGE, SUBDIV_MAX_WORKGROUP_COUNT, SUBDIV_MAX_ALLOCATION and
-// SUBDIV_DEVICE_MEMORY (bytes, K/M/G suffixes allowed), which let tests exercise every split.
+// The device limits the planner respects.
 struct PlanLimits {
   std::uint64_t max_binding_bytes = 128u << 20;
   std::uint32_t max_groups = 65535;
@@ -31,10 +32,12 @@ struct PlanLimits {
 
   // `texel_input`: the level read is bound as a uniform texel buffer too, so its limits apply.
   static PlanLimits from_device(const DeviceInfo& device, bool texel_input = false);
+  // No limit but `memory`: what the CPU reference plans with, for the same size checks.
+  static PlanLimits unlimited(std::uint64_t memory = ~std::uint64_t{0} >> 2);
+  // These limits lowered (never raised) by the settings' overrides, with which tests force
+  // every split on small jobs.
+  PlanLimits lowered(const Settings& settings) const;
 };
-
-// Parses "512M", "4G", "1048576" (K, M, G are powers of 1024); throws InputError naming `what`.
-std::uint64_t parse_size(const std::string& text, const std::string& what);
 
 // One step of the mask kernel (shaders/mask_level.comp): b_m = sum_n c_{m-An} a_n, g levels in
 // one dispatch: one level (g = 1, A = 2, c the scheme's mask) or fused levels (A = 2^g, c the
@@ -156,25 +159,20 @@ struct MaskBlockGeometry {
 // Curve c's blocks in level `level` (>= 1, stored) of the plan.
 MaskBlockGeometry mask_block_geometry(const MaskPlan& plan, int level, std::size_t c);
 
-// The output points from which a pipeline of a job's own (the unrolled mask kernel, an IFS
-// last level's, VulkanBackend::prepare) pays for its compile: lavapipe keeps no compiled code in
-// its pipeline cache, so every process compiles its pipelines again.
-constexpr std::uint64_t kOwnPipelineFrom = std::uint64_t{1} << 18;
-
 // Whether a mask job gets the unrolled kernel: for masks short enough (MaskStep::support() <=
-// SUBDIV_MASK_MAX_FAST_SUPPORT) when the job's outputs over all its levels reach kOwnPipelineFrom
-// (SUBDIV_UNROLL_FROM overrides that). Unrolling pays for itself on large jobs only: on
-// lavapipe, which keeps no compiled code in its pipeline cache, every process compiles its
-// pipelines again, and the unrolled one takes over 100 ms where the plain one takes a few. The
-// chunks of a streamed job take the whole job's choice, so that they compute what it would.
-bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels);
+// SUBDIV_MASK_MAX_FAST_SUPPORT) when the job's outputs over all its levels reach
+// policy.unroll_from. Unrolling pays for itself on large jobs only: on lavapipe, which keeps no
+// compiled code in its pipeline cache, every process compiles its pipelines again, and the
+// unrolled one takes over 100 ms where the plain one takes a few. The chunks of a streamed job
+// take the whole job's choice, so that they compute what it would.
+bool unroll_mask_kernel(int support, std::uint64_t outputs_over_levels,
+                        const KernelPolicy& policy = {});
 
 // How many levels of this mask one dispatch may make for points of `dim` coordinates: the
-// largest G <= 4 whose mask of G levels is short enough for the unrolled kernel
-// (SUBDIV_MASK_MAX_FAST_SUPPORT) and whose blocks (2^G * alignment outputs at least) are at
-// most SUBDIV_MASK_MAX_BLOCK; 1 when pairs cannot be fused. SUBDIV_FUSE_MASKS=0 makes it 1,
-// SUBDIV_FUSE_LEVELS=n lowers it to n (for comparisons).
-int mask_fusion_levels(const MaskScheme& scheme, int dim);
+// largest G <= policy.most_fused_levels whose mask of G levels is short enough for the unrolled
+// kernel (SUBDIV_MASK_MAX_FAST_SUPPORT) and whose blocks (2^G * alignment outputs at least) are
+// at most SUBDIV_MASK_MAX_BLOCK; 1 when pairs cannot be fused.
+int mask_fusion_levels(const MaskScheme& scheme, int dim, const KernelPolicy& policy = {});
 
 // Throws InputError for an open curve of the batch too short to be refined `levels` times.
 void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels);
@@ -227,18 +225,17 @@ struct IfsPlan {
 // With `fuse` (and a fusable mask, two levels or more), groups of mask_fusion_levels levels are
 // fused.
 MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
-                   Precision precision, const PlanLimits& limits, bool fuse = false);
+                   Precision precision, const PlanLimits& limits, bool fuse = false,
+                   const KernelPolicy& policy = {});
 // The scheme's two-level scheme when it could fit the unrolled kernel (m^2 r slots at most),
-// for plan_ifs to fuse pairs of levels; SUBDIV_FUSE_IFS=0 turns fusion off (for comparisons).
-std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme);
+// for plan_ifs to fuse pairs of levels; none when the policy fuses no IFS levels.
+std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme,
+                                            const KernelPolicy& policy = {});
 // With `two_levels` (the scheme's IfsScheme::two_levels()), levels are fused in pairs where
 // both schemes fit the unrolled kernel. Without `unroll`, ifs_level runs a scheme the unrolled
 // kernel could take (its compile costs less memory: docs/memory.md).
 IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
                  const PlanLimits& limits, bool indexed = false,
                  const IfsScheme* two_levels = nullptr, bool unroll = true);
-
-// "1.5 GiB", "12.0 MiB", "512 B".
-std::string format_bytes(std::uint64_t bytes);
 
 }  // namespace subdiv

@@ -9,7 +9,8 @@
 #include <string>
 
 #include "subdiv/geometry.hpp"
-#include "subdiv/refine.hpp"
+#include "subdiv/stream.hpp"
+#include "subdiv/types.hpp"
 #include "subdiv/scheme.hpp"
 
 namespace subdiv {

@@ -1,18 +1,17 @@
-// Running a job in chunks (stream_plan.hpp): choosing the chunk size that keeps the job within
-// its memory, then refining the split level and every chunk through a backend, and handing the
-// kept outputs to the sink in order from a writer thread while the next chunk is refined.
-// Backends enter as two functions, so that the CPU reference and the Vulkan backend stream
-// through the same code.
+// Running a job in chunks, for every family alike (family.hpp): choosing the chunk size that
+// keeps the job within its memory, then refining the split level and every chunk through a
+// backend, and handing the kept outputs to the sink in order from a writer thread while the
+// next chunk is refined. The CPU reference and the Vulkan backend stream through the same code.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <optional>
+#include <string>
 
-#include "stream_plan.hpp"
-#include "subdiv/geometry.hpp"
-#include "subdiv/refine.hpp"
-#include "subdiv/scheme.hpp"
+#include "subdiv/stream.hpp"
+#include "subdiv/types.hpp"
 
 namespace subdiv {
 
@@ -34,53 +33,56 @@ struct StreamMemory {
   std::uint64_t budget() const { return limit - std::min(reserve + fixed, limit); }
 };
 
-// A backend seen by the streamer: `refine` puts the last of `levels` levels of a batch into
-// `out` (reusing its storage where it can: a stream alternates two result batches, so that
-// chunk after chunk neither allocates nor fragments memory); `measure` plans the same without
-// running and returns the bytes the backend would hold for it, throwing CapacityError when that
-// exceeds `may_hold` or a device limit.
-// `group`: the levels one dispatch of a mask job makes at most (mask_fusion_levels when the job
-// fuses levels, else 1), which a split keeps whole (plan_curve_stream).
-template <typename Batch>
-struct StreamBackend {
-  std::function<void(const Batch& batch, int levels, Batch& out)> refine;
-  std::function<std::uint64_t(const Batch& batch, int levels, std::uint64_t may_hold)> measure;
+// What a backend would hold for a batch: the device bytes of its plan, or why it cannot hold it.
+struct Measured {
+  std::uint64_t bytes = 0;
+  std::optional<std::string> refusal;  // the plan's CapacityError message
+  std::uint64_t needed = 0;            // the bytes that message names
+  bool fits() const { return !refusal; }
+};
+
+// A family's job as the streamer runs it, on one backend: `refine` puts the last of `levels`
+// levels of a batch into `out` (reusing its storage where it can: a stream alternates two
+// result batches, so that chunk after chunk neither allocates nor fragments memory); `measure`
+// plans the same without running, within `may_hold` bytes. `group`: the levels one dispatch
+// makes at most, which a split keeps whole. Every chunk runs the whole job's kernels.
+template <typename F>
+struct ChunkRunner {
+  std::function<void(const typename F::Batch& batch, int levels, typename F::Batch& out)> refine;
+  std::function<Measured(const typename F::Batch& batch, int levels, std::uint64_t may_hold)>
+      measure;
   int group = 1;
 };
 
-// A plan whose every chunk, and the split level, fits `memory`; CapacityError when none does,
-// which names the levels when fewer of them would fit ("levels: 40 levels make more than 2^62
-// pieces; at most 39 fit in 11.8 GiB"). `backend_at(l)`: the backend of the same job with l
-// levels (its fusion and kernels depend on them), for that search; empty: `backend`.
-template <typename Batch>
-using BackendAt = std::function<StreamBackend<Batch>(int levels)>;
-CurveStreamPlan plan_curve_job(const MaskScheme& scheme, const CurveBatch& input, int levels,
-                               const StreamMemory& memory, const StreamBackend<CurveBatch>& backend,
-                               const BackendAt<CurveBatch>& backend_at = {});
-PieceStreamPlan plan_piece_job(const IfsScheme& scheme, const PieceBatch& input, int levels,
-                               const StreamMemory& memory, const StreamBackend<PieceBatch>& backend,
-                               const BackendAt<PieceBatch>& backend_at = {});
+// The runner of the same job with `levels` levels (its fusion and kernels depend on them), for
+// the search of the most levels that fit; empty: the job's own runner.
+template <typename F>
+using RunnerAt = std::function<ChunkRunner<F>(int levels)>;
 
-// The memory a plan holds at its peak, by the same accounting plan_*_job checks.
+// The memory a plan holds at its peak, by the same accounting stream_job checks.
 struct StreamPeak {
   std::uint64_t total = 0;   // host and device, the input and results included
   std::uint64_t device = 0;  // the largest backend job (the split level or one chunk)
 };
-StreamPeak stream_peak(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
-                       const StreamMemory& memory, const StreamBackend<CurveBatch>& backend);
-StreamPeak stream_peak(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
-                       const StreamMemory& memory, const StreamBackend<PieceBatch>& backend);
 
-StreamReport run_curve_stream(const CurveStreamPlan& plan, const CurveBatch& input, int levels,
-                              const StreamBackend<CurveBatch>& backend, ResultSink& sink);
-StreamReport run_piece_stream(const PieceStreamPlan& plan, const PieceBatch& input, int levels,
-                              const StreamBackend<PieceBatch>& backend, ResultSink& sink);
+// A stream plan whose every chunk, and the split level, fits `memory`, with its peak; a job
+// that fits at once is one chunk. CapacityError when none fits, naming the levels when fewer
+// of them would fit ("levels: 40 levels make more than 2^62 pieces; at most 39 fit in 11.8
+// GiB").
+template <typename F>
+struct PlannedStream {
+  typename F::StreamPlan plan;
+  StreamPeak peak;
+  bool whole() const { return F::chunk_count(plan) <= 1 && F::split_level(plan) == 0; }
+};
+template <typename F>
+PlannedStream<F> plan_stream(const typename F::Scheme& scheme, const typename F::Batch& input,
+                             int levels, const StreamMemory& memory, const ChunkRunner<F>& runner,
+                             const RunnerAt<F>& runner_at = {});
 
-// The split level's sizes and flags, no coordinates: what chunk_batch plans from.
-CurveBatch split_sizes(const CurveStreamPlan& plan, const CurveBatch& input);
-
-// The batch a chunk refines, cut from the split level (coordinates included, or only the sizes
-// and flags when `with_coords` is false, for planning).
-CurveBatch chunk_batch(const CurveChunk& chunk, const CurveBatch& split, bool with_coords = true);
+// Runs a planned stream: the split level, then every chunk, the last level to `sink` in order.
+template <typename F>
+StreamReport run_stream(const typename F::StreamPlan& plan, const typename F::Batch& input,
+                        int levels, const ChunkRunner<F>& runner, ResultSink& sink);
 
 }  // namespace subdiv

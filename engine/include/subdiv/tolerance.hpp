@@ -1,7 +1,7 @@
 // How far a GPU result may lie from the CPU reference, and why.
 #pragma once
 
-#include "subdiv/refine.hpp"
+#include "subdiv/types.hpp"
 
 namespace subdiv {
 

@@ -8,6 +8,8 @@
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
 
+#include "reference/levels.hpp"
+
 namespace subdiv::reference {
 
 std::vector<double> ifs_level(const IfsScheme& scheme, std::span<const double> coords, int dim) {
@@ -86,20 +88,13 @@ std::vector<PieceBatch> refine_pieces(const IfsScheme& scheme, const PieceBatch&
     throw InputError("pieces have " + std::to_string(input.tuple_size) + " points but '" +
                      scheme.name + "' needs tuples of " + std::to_string(scheme.tuple_size));
 
-  std::vector<PieceBatch> result;
-  result.push_back(input);
-  for (int l = 0; l < levels; ++l) {
+  return refine_levels(input, levels, all_levels, [&](const PieceBatch& previous) {
     PieceBatch next;
     next.dim = input.dim;
     next.tuple_size = input.tuple_size;
-    next.coords = ifs_level(scheme, result.back().coords, input.dim);
-    if (all_levels) {
-      result.push_back(std::move(next));
-    } else {
-      result.back() = std::move(next);
-    }
-  }
-  return result;
+    next.coords = ifs_level(scheme, previous.coords, input.dim);
+    return next;
+  });
 }
 
 }  // namespace subdiv::reference

@@ -9,6 +9,8 @@
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
 
+#include "reference/levels.hpp"
+
 namespace subdiv::reference {
 
 namespace {
@@ -172,10 +174,7 @@ std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch
     }
   }
 
-  std::vector<CurveBatch> result;
-  result.push_back(input);
-  for (int l = 0; l < levels; ++l) {
-    const CurveBatch& previous = result.back();
+  return refine_levels(input, levels, all_levels, [&](const CurveBatch& previous) {
     CurveBatch next;
     next.dim = previous.dim;
     for (std::size_t c = 0; c < previous.curve_count(); ++c) {
@@ -183,13 +182,8 @@ std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch
           mask_level(scheme.coefficients, previous.curve(c), previous.dim, previous.closed[c] != 0);
       next.add_curve(refined, previous.closed[c] != 0);
     }
-    if (all_levels) {
-      result.push_back(std::move(next));
-    } else {
-      result.back() = std::move(next);
-    }
-  }
-  return result;
+    return next;
+  });
 }
 
 }  // namespace subdiv::reference

@@ -8,8 +8,8 @@
 #include <map>
 
 #include "kernel_params.h"
+#include "vulkan/policy.hpp"
 #include "subdiv/error.hpp"
-#include "vulkan/ceilings.hpp"
 
 namespace subdiv::vk {
 
@@ -58,46 +58,71 @@ std::string variant(const std::string& kernel, std::size_t scalar_bytes, bool wo
   return kernel + (words64 ? "_f32w" : "_f32");
 }
 
-// Moving 64-bit words pays on CPU devices only (shaders/words.glsl); SUBDIV_WORDS64 overrides.
-bool use_words64(const DeviceInfo& device) {
-  if (!device.int64) return false;
-  if (const char* env = std::getenv("SUBDIV_WORDS64"); env && *env) return std::string(env) != "0";
-  return device.type == "cpu";
-}
-
-// Reading the input as texels pays where 64-bit words do (llvmpipe, words.glsl), for float32
-// and float64 alike, and needs the texel format; SUBDIV_TEXEL_INPUT=0 turns it off.
-bool use_texel_input(const DeviceInfo& device, bool words64) {
-  if (!words64 || !device.texel_input) return false;
-  const char* env = std::getenv("SUBDIV_TEXEL_INPUT");
-  return !(env && std::string(env) == "0");
-}
-
 }  // namespace
 
-VulkanBackend::VulkanBackend(const RefinerOptions& options) : context_(options) {
+VulkanBackend::VulkanBackend(const RefinerOptions& options, const Settings& settings,
+                             std::uint64_t resident_before)
+    : context_(options, settings) {
   std::filesystem::path dir;
   if (options.pipeline_cache_dir.empty())
-    dir = default_cache_dir();
+    dir = settings.cache_dir;
   else if (options.pipeline_cache_dir != "-")
     dir = options.pipeline_cache_dir;
   cache_ = std::make_unique<PipelineCacheFile>(context_.physical(), context_.device(), dir);
-  words64_ = use_words64(context_.info());
-  texel_input_ = use_texel_input(context_.info(), words64_);
+  cache_dir_ = dir.string();
+  if (settings.tune != false) wisdom_ = load_wisdom(cache_dir_, context_.info());
+  policy_ = device_policy(context_.info(), settings, wisdom_ ? &*wisdom_ : nullptr);
+  apply(settings);
+  // What the loader, the driver and any layer keep resident, for limits that bound the process.
+  const std::uint64_t after = resident_bytes();
+  driver_bytes_ = after > resident_before ? after - resident_before : 0;
+}
+
+Precision VulkanBackend::level_precision(Precision asked) const {
+  if (asked == Precision::F64 && !info().float64)
+    throw InputError("precision f64: device '" + info().name +
+                     "' has no shaderFloat64; use Precision::F32 or Backend::Cpu");
+  return asked;
+}
+
+std::unique_ptr<PreparedRun> VulkanBackend::prepare(const MaskScheme&,
+                                                    std::shared_ptr<const MaskPlan> plan,
+                                                    const CurveBatch& input, bool all_levels) {
+  return prepare(std::move(plan), input, all_levels);
+}
+
+std::unique_ptr<PreparedRun> VulkanBackend::prepare(const IfsScheme& scheme,
+                                                    std::shared_ptr<const IfsPlan> plan,
+                                                    const PieceBatch& input, bool all_levels) {
+  return prepare(*plan, scheme, input, all_levels);
+}
+
+void VulkanBackend::apply(const Settings& settings) {
+  const KernelPolicy set_up = policy_;
+  settings_ = settings;
+  policy_ = device_policy(context_.info(), settings, wisdom_ ? &*wisdom_ : nullptr);
+  policy_.words64 = set_up.words64;
+  policy_.texel_input = set_up.texel_input;
+  limits_ = PlanLimits::from_device(context_.info(), policy_.texel_input).lowered(settings);
+}
+
+std::string VulkanBackend::describe_policy() const {
+  std::string text = policy_.words64 ? "float levels in 64-bit words" : "float levels as vec4s";
+  if (policy_.texel_input) text += ", input read as texels";
+  if (!wisdom_) return text + " (built-in defaults)";
+  return text + " (wisdom " + wisdom_path(cache_dir_, info()) + ": " + wisdom_->measured + ")";
 }
 
 std::string VulkanBackend::kernel_name(const MaskPlan& plan) const {
-  return variant("mask_level", plan.scalar_bytes, words64_, texel_input_);
+  return variant("mask_level", plan.scalar_bytes, words64(), texel_input());
 }
 
 std::string VulkanBackend::kernel_name(const IfsPlan& plan) const {
-  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64_, texel_input_)
+  return plan.group > 0 ? variant("ifs_unrolled", plan.scalar_bytes, words64(), texel_input())
                         : variant("ifs_level", plan.scalar_bytes);
 }
 
-PlanLimits VulkanBackend::limits() const {
-  return PlanLimits::from_device(context_.info(), texel_input_);
-}
+PlanLimits VulkanBackend::limits() const { return limits_; }
 
 const Kernel& VulkanBackend::kernel(const std::string& name, std::uint32_t bindings,
                                     std::uint32_t push_bytes, const Specialization& constants) {
@@ -196,18 +221,6 @@ std::uint64_t DeviceJob::device_bytes() const {
   std::uint64_t total = 0;
   for (std::size_t i = 0; i < buffers_.set().count(); ++i) total += buffers_.set().size(i);
   return total;
-}
-
-std::unique_ptr<DeviceJob> VulkanBackend::prepare_ceiling(const std::string& name,
-                                                          std::uint64_t bytes) {
-  for (const CeilingShader& shader : ceiling_shaders(device())) {
-    if (shader.name != name) continue;
-    std::unique_ptr<DeviceJob> job(new DeviceJob(context_, ceiling_limits(device()), nullptr));
-    const CeilingBuffers b = add_ceiling_buffers(job->buffers_, bytes, shader.out_factor);
-    job->recorded_ = record_ceiling(*this, shader, job->buffers_.set(), b.src, b.dst, b.bytes);
-    return job;
-  }
-  throw InputError("no ceiling shader is named '" + name + "' on this device");
 }
 
 std::unique_ptr<DeviceJob> VulkanBackend::prepare(std::shared_ptr<const MaskPlan> shared_plan,
@@ -364,7 +377,7 @@ std::unique_ptr<DeviceJob> VulkanBackend::prepare(const IfsPlan& plan, const Ifs
   const std::uint32_t bindings = unrolled ? 2 : 4;
   const std::uint32_t push =
       unrolled ? sizeof(gpu::IfsUnrolledParams) : sizeof(gpu::IfsLevelParams);
-  const bool direct = words64_ && plan.scalar_bytes == 4;
+  const bool direct = words64() && plan.scalar_bytes == 4;
   // The kernel's pipelines, each created (compiled) only if a dispatch uses it: a level made
   // from the one before (the scheme) or by a fused pair (its two-level scheme, the same
   // kernel), an indexed mesh's last level (each parent's rows stored once), and a large last

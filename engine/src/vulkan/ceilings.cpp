@@ -4,6 +4,8 @@
 #include <cstring>
 #include <functional>
 
+#include "subdiv/error.hpp"
+
 namespace subdiv::vk {
 
 namespace {
@@ -49,8 +51,9 @@ DeviceCeiling ceiling(const std::string& name, const std::string& access, std::u
 
 }  // namespace
 
-PlanLimits ceiling_limits(const DeviceInfo& info) {
-  return PlanLimits::from_device(info, info.texel_input);
+PlanLimits ceiling_limits(const VulkanBackend& backend) {
+  return PlanLimits::from_device(backend.info(), backend.info().texel_input)
+      .lowered(backend.settings());
 }
 
 CeilingBuffers add_ceiling_buffers(StagedBuffers& buffers, std::uint64_t bytes,
@@ -115,8 +118,7 @@ std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const Ceilin
                                             const BufferSet& buffers, std::size_t src,
                                             std::size_t dst, std::uint64_t bytes) {
   const Context& context = backend.context();
-  const DeviceInfo& info = context.info();
-  const PlanLimits limits = ceiling_limits(info);
+  const PlanLimits limits = ceiling_limits(backend);
   const Kernel& k = backend.kernel(shader.kernel, 2, 4, shader.constants);
   const std::uint64_t element = shader.element;
   const std::uint64_t elements = bytes / element;
@@ -145,7 +147,7 @@ std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const Ceilin
 std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs) {
   const Context& context = backend.context();
   const DeviceInfo& info = context.info();
-  StagedBuffers buffers(context, ceiling_limits(info).max_allocation);
+  StagedBuffers buffers(context, ceiling_limits(backend).max_allocation);
   // Twice the source: room for the expand shaders' output.
   const CeilingBuffers b = add_ceiling_buffers(buffers, bytes, 2);
   const std::vector<CeilingShader> shaders = ceiling_shaders(info);
@@ -168,6 +170,19 @@ std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_
   results.push_back(ceiling("copy_buffer", "", 2 * b.bytes, medians.back()));
   results.back().gpu_gbps = 0;  // the timestamps bracket the levels, not the copy
   return results;
+}
+
+std::unique_ptr<DeviceJob> prepare_ceiling(VulkanBackend& backend, const std::string& name,
+                                           std::uint64_t bytes) {
+  for (const CeilingShader& shader : ceiling_shaders(backend.info())) {
+    if (shader.name != name) continue;
+    std::unique_ptr<DeviceJob> job(
+        new DeviceJob(backend.context(), ceiling_limits(backend), nullptr));
+    const CeilingBuffers b = add_ceiling_buffers(job->buffers_, bytes, shader.out_factor);
+    job->recorded_ = record_ceiling(backend, shader, job->buffers_.set(), b.src, b.dst, b.bytes);
+    return job;
+  }
+  throw InputError("no ceiling shader is named '" + name + "' on this device");
 }
 
 }  // namespace subdiv::vk

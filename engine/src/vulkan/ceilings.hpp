@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "subdiv/refine.hpp"
+#include "subdiv/ceilings.hpp"
 #include "vulkan/backend.hpp"
 
 namespace subdiv::vk {
@@ -29,7 +29,7 @@ struct CeilingShader {
 
 // The limits ceiling jobs are recorded within: the device's, the texel limits included (the
 // texel-input shaders read through views).
-PlanLimits ceiling_limits(const DeviceInfo& info);
+PlanLimits ceiling_limits(const VulkanBackend& backend);
 
 // A source of `bytes` (cut to whole 32-byte elements, of every access) and a destination
 // `dst_factor` times as large, added to `buffers` and allocated, the source filled.
@@ -52,5 +52,9 @@ std::unique_ptr<RecordedJob> record_ceiling(VulkanBackend& backend, const Ceilin
 // Every shader of the sweep and vkCmdCopyBuffer, over a source of `bytes`: a warm-up run of
 // each, then `runs` rounds of one run of each; each result from the median of its runs.
 std::vector<DeviceCeiling> measure_ceilings(VulkanBackend& backend, std::uint64_t bytes, int runs);
+
+// A ceiling shader by name, over a source of `bytes`, as a job of its own (no output to read).
+std::unique_ptr<DeviceJob> prepare_ceiling(VulkanBackend& backend, const std::string& name,
+                                           std::uint64_t bytes);
 
 }  // namespace subdiv::vk

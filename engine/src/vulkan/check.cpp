@@ -1,5 +1,7 @@
 #include "vulkan/check.hpp"
 
+#include <string>
+
 namespace subdiv::vk {
 
 std::string result_name(int result) {
@@ -35,3 +37,14 @@ std::string result_name(int result) {
 }
 
 }  // namespace subdiv::vk
+
+namespace subdiv {
+
+// Defined here, beside the VkResult names it uses, so that the vocabulary of errors needs no
+// Vulkan.
+VulkanError::VulkanError(const std::string& call, const char* file, int line, int result)
+    : DeviceError(call + " failed with " + vk::result_name(result) + " (" + file + ":" +
+                  std::to_string(line) + ")"),
+      result_(result) {}
+
+}  // namespace subdiv

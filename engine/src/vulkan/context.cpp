@@ -87,19 +87,9 @@ VkInstance create_instance(const VkInstanceCreateInfo& info) {
   if (result == VK_ERROR_INCOMPATIBLE_DRIVER)
     throw DeviceError(
         "no Vulkan driver found (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER): install one, "
-        "e.g. mesa-vulkan-drivers for lavapipe, or use --backend cpu");
+        "e.g. mesa-vulkan-drivers for lavapipe, or use Backend::Cpu");
   SUBDIV_VK_CHECK(result);
   return instance;
-}
-
-// Whether a Mesa boolean variable is set to true (util/u_debug.c: 1, y, yes, t, true; anything
-// else leaves the default, on for the shader cache).
-bool mesa_true(const char* name) {
-  const char* value = std::getenv(name);
-  if (!value) return false;
-  for (const char* yes : {"1", "y", "yes", "t", "true"})
-    if (::strcasecmp(value, yes) == 0) return true;
-  return false;
 }
 
 // Where Mesa's shader cache lives (util/disk_cache_os.c): $MESA_SHADER_CACHE_DIR, else
@@ -110,10 +100,11 @@ struct MesaCache {
   std::vector<std::string> folders;
 };
 
-MesaCache mesa_cache() {
-  for (const char* variable : {"MESA_SHADER_CACHE_DIR", "MESA_GLSL_CACHE_DIR", "XDG_CACHE_HOME"})
-    if (const char* base = std::getenv(variable))
-      return {variable, {base, std::string(base) + "/mesa_shader_cache"}};
+MesaCache mesa_cache(const Settings& settings) {
+  if (!settings.mesa_cache_variable.empty()) {
+    const std::string& base = settings.mesa_cache_base;
+    return {settings.mesa_cache_variable, {base, base + "/mesa_shader_cache"}};
+  }
   std::vector<char> buffer(16384);
   passwd entry{}, *found = nullptr;
   if (::getpwuid_r(::getuid(), &entry, buffer.data(), buffer.size(), &found) != 0 || !found)
@@ -153,7 +144,7 @@ std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
   if (devices.empty())
     throw DeviceError(
         "no Vulkan device found (install a driver, e.g. mesa-vulkan-drivers for lavapipe, or use "
-        "--backend cpu)");
+        "Backend::Cpu)");
   return devices;
 }
 
@@ -163,7 +154,7 @@ void load_loader() {
   if (result != VK_SUCCESS)
     throw DeviceError(
         "no Vulkan loader found (libvulkan.so.1): install libvulkan1 and a driver such as "
-        "mesa-vulkan-drivers, or use --backend cpu");
+        "mesa-vulkan-drivers, or use Backend::Cpu");
 }
 
 Instance make_plain_instance() {
@@ -258,10 +249,10 @@ ValidationReport ValidationCounter::report() const {
   return report_;
 }
 
-Context::Context(const RefinerOptions& options) : counter_(std::make_unique<ValidationCounter>()) {
+Context::Context(const RefinerOptions& options, const Settings& settings)
+    : counter_(std::make_unique<ValidationCounter>()) {
   load_loader();
-  const char* staging = std::getenv("SUBDIV_FORCE_STAGING");
-  force_staging_ = staging && std::string(staging) == "1";
+  force_staging_ = settings.force_staging;
   std::vector<const char*> layers;
   std::vector<const char*> extensions;
   if (options.validation) {
@@ -309,7 +300,8 @@ Context::Context(const RefinerOptions& options) : counter_(std::make_unique<Vali
   }
 
   DeviceSelector selector;
-  selector.prefer(options.device).require_float64(options.need_float64);
+  selector.prefer(options.device.empty() ? settings.device : options.device)
+      .require_float64(options.need_float64);
   const std::vector<VkPhysicalDevice> devices = physical_devices(instance);
   std::vector<DeviceInfo> infos;
   for (std::size_t i = 0; i < devices.size(); ++i)
@@ -350,9 +342,9 @@ namespace subdiv {
 std::string driver_cache_notice() {
   // Once, before any instance: the variables must be set before a driver reads them.
   static const std::string notice = [] {
-    if (vk::mesa_true("MESA_SHADER_CACHE_DISABLE") || vk::mesa_true("MESA_GLSL_CACHE_DISABLE"))
-      return std::string();
-    const vk::MesaCache cache = vk::mesa_cache();
+    const Settings settings = Settings::from_environment();
+    if (settings.mesa_cache_disabled) return std::string();
+    const vk::MesaCache cache = vk::mesa_cache(settings);
     const std::string why = vk::unusable(cache);
     if (why.empty()) return why;
     ::setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);

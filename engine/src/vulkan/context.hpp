@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "subdiv/device.hpp"
-#include "subdiv/refine.hpp"
+#include "settings.hpp"
+#include "subdiv/types.hpp"
 #include "vulkan/handles.hpp"
 
 namespace subdiv::vk {
@@ -42,7 +43,7 @@ class ValidationCounter {
 class Context {
  public:
   // Selects a device as RefinerOptions says and creates the logical device.
-  explicit Context(const RefinerOptions& options);
+  Context(const RefinerOptions& options, const Settings& settings);
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 

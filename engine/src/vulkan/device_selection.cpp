@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "settings.hpp"
 #include "subdiv/device.hpp"
 #include "vulkan/context.hpp"
 
@@ -57,7 +58,7 @@ DeviceSelector& DeviceSelector::require_float64(bool required) {
 DeviceSelection DeviceSelector::choose(const std::vector<DeviceInfo>& devices) const {
   std::string wanted = wanted_;
   if (wanted.empty())
-    if (const char* env = std::getenv("SUBDIV_DEVICE")) wanted = env;
+    wanted = device_from_environment();
 
   DeviceSelection selection;
   std::vector<DeviceInfo> candidates;

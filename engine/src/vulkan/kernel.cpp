@@ -86,14 +86,6 @@ Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string&
   return k;
 }
 
-std::filesystem::path default_cache_dir() {
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
-    return std::filesystem::path(xdg) / "subdiv";
-  if (const char* home = std::getenv("HOME"); home && *home)
-    return std::filesystem::path(home) / ".cache" / "subdiv";
-  return {};
-}
-
 namespace {
 
 // The 32-byte header every pipeline cache starts with (VkPipelineCacheHeaderVersionOne).

@@ -101,8 +101,4 @@ class PipelineCacheFile {
   PipelineCache cache_;
 };
 
-// The folder for the pipeline cache: $XDG_CACHE_HOME/subdiv or ~/.cache/subdiv; empty if
-// neither variable is set.
-std::filesystem::path default_cache_dir();
-
 }  // namespace subdiv::vk
