@@ -1,5 +1,7 @@
-file(GLOB host_sources CONFIGURE_DEPENDS *.cpp)
-list(FILTER host_sources EXCLUDE REGEX ".*/main\\.cpp$")
+# Sources in folders by role (cli, commands, inputs, outputs, bench), included from host/ as
+# "inputs/spec.hpp".
+file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS *.cpp)
+list(FILTER host_sources EXCLUDE REGEX ".*/cli/main\\.cpp$")
 # The CLI's logic (spec parsing, writers, commands) as a library the tests can link too.
 add_library(subdiv_host STATIC ${host_sources})
 target_include_directories(subdiv_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -20,9 +22,9 @@ set(subdiv_build_type "${CMAKE_BUILD_TYPE}")
 if(subdiv_build_type STREQUAL "")
   set(subdiv_build_type "$<CONFIG>")
 endif()
-set_source_files_properties(bench_command.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(bench/bench_command.cpp PROPERTIES COMPILE_DEFINITIONS
   "SUBDIV_BUILD_TYPE=\"${subdiv_build_type}\"")
-add_executable(subdiv main.cpp)
+add_executable(subdiv cli/main.cpp)
 target_link_libraries(subdiv PRIVATE subdiv_host subdiv_warnings)
 install(TARGETS subdiv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/subdiv/examples

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <string>
 
-#include "bench_cases.hpp"
-#include "host_ceilings.hpp"
+#include "bench/bench_cases.hpp"
+#include "bench/host_ceilings.hpp"
 #include "test_support.hpp"
 
 namespace {

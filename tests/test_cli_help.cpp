@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_text.hpp"
+#include "cli/cli_text.hpp"
 #include "subdiv/refine.hpp"
 #include "test_support.hpp"
 

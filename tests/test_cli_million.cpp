@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <random>
 
-#include "npy.hpp"
+#include "inputs/npy.hpp"
 #include "subdiv/reference.hpp"
 #include "subdiv/tolerance.hpp"
 #include "test_support.hpp"

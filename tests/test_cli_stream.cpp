@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "progress.hpp"
+#include "cli/progress.hpp"
 #include "test_support.hpp"
 
 namespace subdiv::test {

@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "npy.hpp"
-#include "output_file.hpp"
-#include "ply_writer.hpp"
+#include "inputs/npy.hpp"
+#include "outputs/output_file.hpp"
+#include "outputs/ply_writer.hpp"
+#include "outputs/raw_writer.hpp"
 #include "python_numpy.hpp"
-#include "raw_writer.hpp"
 #include "subdiv/error.hpp"
 #include "test_support.hpp"
 

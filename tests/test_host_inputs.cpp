@@ -11,11 +11,11 @@
 #include <string>
 #include <thread>
 
-#include "job.hpp"
-#include "points_file.hpp"
-#include "read_text.hpp"
-#include "sizes.hpp"
-#include "spec.hpp"
+#include "inputs/job.hpp"
+#include "inputs/points_file.hpp"
+#include "inputs/read_text.hpp"
+#include "inputs/sizes.hpp"
+#include "inputs/spec.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/size_cast.hpp"
 #include "test_support.hpp"

@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "spec.hpp"
+#include "inputs/spec.hpp"
 #include "subdiv/error.hpp"
 #include "test_support.hpp"
 

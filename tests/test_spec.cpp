@@ -7,11 +7,11 @@
 #include <span>
 #include <string>
 
-#include "npy.hpp"
-#include "points_file.hpp"
+#include "inputs/npy.hpp"
+#include "inputs/points_file.hpp"
+#include "inputs/sizes.hpp"
+#include "inputs/spec.hpp"
 #include "python_numpy.hpp"
-#include "sizes.hpp"
-#include "spec.hpp"
 #include "subdiv/error.hpp"
 #include "test_support.hpp"
 

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "npy.hpp"
+#include "inputs/npy.hpp"
 #include "subdiv/error.hpp"
 
 namespace {

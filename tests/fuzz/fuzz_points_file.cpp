@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "points_file.hpp"
+#include "inputs/points_file.hpp"
 #include "subdiv/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

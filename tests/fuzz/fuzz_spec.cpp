@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "spec.hpp"
+#include "inputs/spec.hpp"
 #include "subdiv/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,0 +1,591 @@
+#include "inputs/spec.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <utility>
+#include <vector>
+
+#include "inputs/json_field.hpp"
+#include "inputs/npy.hpp"
+#include "inputs/points_file.hpp"
+#include "inputs/read_text.hpp"
+#include "subdiv/error.hpp"
+
+namespace subdiv::host {
+
+namespace {
+
+constexpr const char* kAffineHint = "; pass --allow-non-affine to refine it anyway";
+
+std::string number_text(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", x);
+  return buffer;
+}
+
+// Runs an engine factory; its InputError gets the file and the field in front.
+template <typename Make>
+auto engine_call(const Field& where, Make make) {
+  try {
+    return make();
+  } catch (const InputError& e) {
+    where.fail(e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Schemes
+
+double denominator_of(const Field& scheme) {
+  const auto field = scheme.optional_member("denominator");
+  if (!field) return 1.0;
+  const double d = field->number();
+  if (d == 0) field->fail("expected a nonzero number, got 0");
+  return d;
+}
+
+MaskScheme parse_mask_scheme(const Field& scheme, const std::string& type,
+                             const SpecOptions& options) {
+  MaskScheme mask;
+  if (type == "bspline") {
+    scheme.expect_object({"type", "degree"}, "a \"bspline\" scheme");
+    const int degree = scheme.member("degree", "an integer from 0 to 60").integer(0, 60);
+    mask = engine_call(scheme, [&] { return MaskScheme::bspline(degree); });
+  } else if (type == "chaikin") {
+    scheme.expect_object({"type"}, "a \"chaikin\" scheme");
+    mask = MaskScheme::bspline(2);
+    mask.name = "chaikin (bspline degree 2)";
+  } else if (type == "four-point") {
+    scheme.expect_object({"type"}, "a \"four-point\" scheme");
+    mask = MaskScheme::four_point();
+  } else {  // "mask"
+    scheme.expect_object({"type", "mask", "denominator"}, "a \"mask\" scheme");
+    const Field coefficients = scheme.member("mask", "an array of numbers");
+    const std::string expected =
+        "an array of 1 to " + std::to_string(kMaxMaskSize) + " numbers (the mask s_0 .. s_K-1)";
+    const std::size_t k = coefficients.expect_array(expected, 1);
+    if (k > static_cast<std::size_t>(kMaxMaskSize)) coefficients.fail_expected(expected);
+    std::vector<double> numerators;
+    for (std::size_t i = 0; i < k; ++i) numerators.push_back(coefficients[i].number());
+    const double denominator = denominator_of(scheme);
+    mask = engine_call(
+        scheme, [&] { return MaskScheme::from_coefficients(numerators, denominator, "mask"); });
+    if (!options.allow_non_affine && !mask.is_affine()) {
+      double even = 0, odd = 0;
+      for (std::size_t i = 0; i < mask.coefficients.size(); ++i)
+        (i % 2 == 0 ? even : odd) += mask.coefficients[i];
+      coefficients.fail("not affine: the even-indexed coefficients sum to " + number_text(even) +
+                        " and the odd-indexed ones to " + number_text(odd) +
+                        " (after the denominator); each must sum to 1" + kAffineHint);
+    }
+  }
+  return mask;
+}
+
+// A matrix row of exactly r finite numbers.
+void read_row(const Field& row, std::size_t r, const std::string& what, std::vector<double>& out) {
+  const std::string expected = std::to_string(r) + " numbers (" + what + ")";
+  if (!row.json().is_array() || row.json().size() != r) {
+    if (row.json().is_array())
+      row.fail("expected " + expected + ", got " + std::to_string(row.json().size()));
+    row.fail_expected(expected);
+  }
+  for (std::size_t c = 0; c < r; ++c) out.push_back(row[c].number());
+}
+
+// The tuple size r from the first row of a matrix: an array of 2..16 numbers.
+std::size_t tuple_size_of(const Field& first_row, const std::string& expected) {
+  if (!first_row.json().is_array() || first_row.json().size() < 2 || first_row.json().size() > 16)
+    first_row.fail_expected(expected);
+  return first_row.json().size();
+}
+
+// Fails at the first row (rows are r numbers each, already divided) that does not sum to 1.
+void refuse_non_affine_rows(const IfsScheme& ifs, const std::vector<Field>& row_fields,
+                            const Field& fallback) {
+  if (ifs.is_affine()) return;
+  const std::size_t r = static_cast<std::size_t>(ifs.tuple_size);
+  for (std::size_t q = 0; q < row_fields.size() && (q + 1) * r <= ifs.rows.size(); ++q) {
+    double sum = 0, total = 0;
+    for (std::size_t i = 0; i < r; ++i) {
+      sum += ifs.rows[q * r + i];
+      total += std::abs(ifs.rows[q * r + i]);
+    }
+    if (std::abs(sum - 1.0) > 1e-12 * total)
+      row_fields[q].fail("not affine: the row sums to " + number_text(sum) +
+                         " (after the denominator) but must sum to 1" + kAffineHint);
+  }
+  fallback.fail(std::string("not affine: a row does not sum to 1") + kAffineHint);
+}
+
+IfsScheme parse_ifs_matrices(const Field& scheme, const SpecOptions& options) {
+  scheme.expect_object({"type", "maps", "denominator"}, "an \"ifs\" scheme with \"maps\"");
+  const Field maps = scheme.member("maps", "an array of r x r matrices");
+  const std::string expected_maps =
+      "an array of 1 to " + std::to_string(kMaxMaps) + " matrices (one per map)";
+  const std::size_t m = maps.expect_array(expected_maps, 1);
+  if (m > static_cast<std::size_t>(kMaxMaps)) maps.fail_expected(expected_maps);
+  const Field first = maps[0];
+  first.expect_array("a square matrix of 2 to 16 rows (r x r, r = the tuple size)", 1);
+  const std::size_t r = tuple_size_of(
+      first[0], "a row of 2 to 16 numbers (a square matrix of r rows of r numbers, r = 2..16)");
+  std::vector<std::vector<double>> matrices;
+  std::vector<Field> row_fields;
+  for (std::size_t j = 0; j < m; ++j) {
+    const Field matrix = maps[j];
+    const std::string rows_expected =
+        std::to_string(r) + " rows (a square matrix like " + first.path() + ")";
+    if (!matrix.json().is_array()) matrix.fail_expected("an array of " + rows_expected);
+    if (matrix.json().size() != r)
+      matrix.fail("expected " + rows_expected + ", got " + std::to_string(matrix.json().size()));
+    std::vector<double> entries;
+    for (std::size_t i = 0; i < r; ++i) {
+      read_row(matrix[i], r, "a row of an r x r matrix, r = " + std::to_string(r), entries);
+      row_fields.push_back(matrix[i]);
+    }
+    matrices.push_back(std::move(entries));
+  }
+  const double denominator = denominator_of(scheme);
+  IfsScheme ifs = engine_call(scheme, [&] {
+    return IfsScheme::from_matrices(static_cast<int>(r), matrices, denominator, "ifs");
+  });
+  if (!options.allow_non_affine) refuse_non_affine_rows(ifs, row_fields, maps);
+  return ifs;
+}
+
+IfsScheme parse_ifs_stacked(const Field& scheme, const SpecOptions& options) {
+  scheme.expect_object({"type", "stacked", "denominator"}, "an \"ifs\" scheme with \"stacked\"");
+  const Field stacked = scheme.member("stacked", "an object with \"rows\" and \"maps\"");
+  stacked.expect_object({"rows", "maps"}, "a stacked scheme");
+  const Field rows = stacked.member("rows", "an array of p rows of r numbers");
+  const std::size_t p = rows.expect_array("a non-empty array of rows (p rows of r numbers)", 1);
+  const std::size_t r =
+      tuple_size_of(rows[0], "a row of 2 to 16 numbers (r numbers, r = the tuple size, 2..16)");
+  std::vector<double> entries;
+  std::vector<Field> row_fields;
+  for (std::size_t q = 0; q < p; ++q) {
+    read_row(rows[q], r, "a row of r numbers like " + rows[0].path(), entries);
+    row_fields.push_back(rows[q]);
+  }
+  const Field maps = stacked.member("maps", "an array of row-index lists, one per map");
+  const std::string expected_maps =
+      "an array of 1 to " + std::to_string(kMaxMaps) + " row-index lists (one per map)";
+  const std::size_t m = maps.expect_array(expected_maps, 1);
+  if (m > static_cast<std::size_t>(kMaxMaps)) maps.fail_expected(expected_maps);
+  std::vector<std::vector<int>> indices;
+  for (std::size_t j = 0; j < m; ++j) {
+    const Field map = maps[j];
+    const std::string expected = std::to_string(r) +
+                                 " row indices (one per vertex, r = " + std::to_string(r) +
+                                 " from " + rows[0].path() + ")";
+    if (!map.json().is_array()) map.fail_expected("an array of " + expected);
+    if (map.json().size() != r)
+      map.fail("expected " + expected + ", got " + std::to_string(map.json().size()));
+    std::vector<int> list;
+    for (std::size_t v = 0; v < r; ++v) list.push_back(map[v].integer(0, static_cast<int>(p) - 1));
+    indices.push_back(std::move(list));
+  }
+  const double denominator = denominator_of(scheme);
+  IfsScheme ifs = engine_call(scheme, [&] {
+    return IfsScheme::from_stacked(static_cast<int>(r), entries, indices, denominator,
+                                   "ifs stacked");
+  });
+  if (!options.allow_non_affine) refuse_non_affine_rows(ifs, row_fields, rows);
+  return ifs;
+}
+
+// A matrix-form scheme as a stacked one: identical rows (bit for bit) are computed once.
+IfsScheme stack_distinct_rows(const IfsScheme& ifs, std::string name) {
+  const std::size_t r = static_cast<std::size_t>(ifs.tuple_size);
+  std::vector<double> rows;
+  std::vector<std::vector<int>> maps;
+  for (const std::vector<int>& map : ifs.maps) {
+    std::vector<int> list;
+    for (int q : map) {
+      const double* row = &ifs.rows[static_cast<std::size_t>(q) * r];
+      std::size_t found = rows.size() / r;
+      for (std::size_t s = 0; s < rows.size() / r; ++s)
+        if (std::equal(row, row + r, rows.begin() + static_cast<std::ptrdiff_t>(s * r))) {
+          found = s;
+          break;
+        }
+      if (found == rows.size() / r) rows.insert(rows.end(), row, row + r);
+      list.push_back(static_cast<int>(found));
+    }
+    maps.push_back(std::move(list));
+  }
+  return IfsScheme::from_stacked(ifs.tuple_size, std::move(rows), std::move(maps), 1.0,
+                                 std::move(name));
+}
+
+IfsScheme parse_ifs_preset(const Field& scheme) {
+  scheme.expect_object({"type", "preset", "form"}, "an \"ifs\" scheme with \"preset\"");
+  const Field preset = scheme.member("preset", "\"sierpinski\" or \"four-thirds\"");
+  const std::string name = preset.string();
+  bool stacked = name == "four-thirds";  // each preset's natural form
+  if (const auto form = scheme.optional_member("form")) {
+    const std::string text = form->string();
+    if (text != "matrix" && text != "stacked") form->fail_expected("\"matrix\" or \"stacked\"");
+    stacked = text == "stacked";
+  }
+  if (name == "sierpinski") {
+    IfsScheme ifs = IfsScheme::sierpinski();
+    return stacked ? stack_distinct_rows(ifs, "sierpinski stacked") : ifs;
+  }
+  if (name == "four-thirds") return IfsScheme::four_thirds(stacked);
+  preset.fail_expected("\"sierpinski\" or \"four-thirds\"");
+}
+
+IfsScheme parse_ifs_scheme(const Field& scheme, const SpecOptions& options) {
+  std::vector<std::string> given;
+  for (const char* key : {"maps", "stacked", "preset"})
+    if (scheme.has(key)) given.emplace_back(key);
+  if (given.size() != 1)
+    scheme.fail(
+        "an \"ifs\" scheme needs exactly one of \"maps\", \"stacked\" or \"preset\"" +
+        (given.empty() ? std::string(", got none") : ", got " + given[0] + " and " + given[1]));
+  if (given[0] == "maps") return parse_ifs_matrices(scheme, options);
+  if (given[0] == "stacked") return parse_ifs_stacked(scheme, options);
+  return parse_ifs_preset(scheme);
+}
+
+IfsScheme parse_bezier_scheme(const Field& scheme) {
+  scheme.expect_object({"type", "degree", "split"}, "a \"bezier\" scheme");
+  const int degree = scheme.member("degree", "an integer from 1 to 15").integer(1, 15);
+  double split = 0.5;
+  if (const auto field = scheme.optional_member("split")) {
+    split = field->number();
+    if (!(split > 0 && split < 1))
+      field->fail("expected a number strictly between 0 and 1, got " + number_text(split));
+  }
+  return engine_call(scheme, [&] { return IfsScheme::bezier(degree, split); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Points
+
+// The dimension the whole job's points share, fixed by the first point seen.
+struct Dimension {
+  int dim = 0;
+  std::string source;  // the field that fixed it, for messages
+};
+
+void read_point(const Field& point, Dimension& dimension, std::vector<double>& out) {
+  if (!point.json().is_array()) point.fail_expected("an array of coordinates");
+  const std::size_t n = point.json().size();
+  if (dimension.dim == 0) {
+    if (n < 1 || n > 4)
+      point.fail("expected 1 to 4 numbers (a point's coordinates), got " + std::to_string(n));
+    dimension.dim = static_cast<int>(n);
+    dimension.source = point.path();
+  } else if (n != static_cast<std::size_t>(dimension.dim)) {
+    point.fail("expected " + std::to_string(dimension.dim) + " numbers, got " + std::to_string(n) +
+               " (points have the dimension of " + dimension.source + ")");
+  }
+  for (std::size_t c = 0; c < n; ++c) out.push_back(point[c].number());
+}
+
+std::vector<double> read_curve_points(const Field& curve, const std::filesystem::path& base_dir,
+                                      Dimension& dimension) {
+  const bool inline_points = curve.has("points");
+  const bool file_points = curve.has("points_file");
+  if (inline_points == file_points)
+    curve.fail(std::string("expected exactly one of \"points\" or \"points_file\", got ") +
+               (inline_points ? "both" : "neither"));
+  std::vector<double> coords;
+  if (inline_points) {
+    const Field points = curve.member("points", "an array of points");
+    const std::size_t n = points.expect_array("a non-empty array of points", 1);
+    for (std::size_t i = 0; i < n; ++i) read_point(points[i], dimension, coords);
+    return coords;
+  }
+  const Field file = curve.member("points_file", "a file name");
+  const std::string name = file.string();
+  if (name.empty()) file.fail_expected("a file name");
+  std::filesystem::path path(name);
+  if (path.is_relative()) path = base_dir / path;
+  PointsFile points;
+  try {
+    points = read_points_file(path);
+  } catch (const InputError& e) {
+    file.fail(e.what());
+  }
+  if (dimension.dim == 0) {
+    dimension.dim = points.dim;
+    dimension.source = file.path();
+  } else if (points.dim != dimension.dim) {
+    file.fail(path.string() + " has points of " + std::to_string(points.dim) +
+              " coordinates, expected " + std::to_string(dimension.dim) +
+              " (points have the dimension of " + dimension.source + ")");
+  }
+  return std::move(points.coords);
+}
+
+// A data file named by a spec field, resolved against the spec's folder.
+std::filesystem::path data_path(const Field& field, const std::filesystem::path& base_dir) {
+  const std::string name = field.string();
+  if (name.empty()) field.fail_expected("a .npy file name");
+  std::filesystem::path path(name);
+  if (path.is_relative()) path = base_dir / path;
+  return path;
+}
+
+// The open curves the mask cannot refine: N <= K - 2 points. `where` names the curve.
+void check_open_curve(std::size_t n, bool closed, const MaskScheme& mask, int levels,
+                      const Field& field, const std::string& where) {
+  const std::size_t k = static_cast<std::size_t>(mask.support());
+  if (closed || levels == 0 || k < 2 || n > k - 2) return;
+  field.fail(where + "an open curve needs at least " + std::to_string(k - 1) + " points for the " +
+             mask.name + " mask (support K = " + std::to_string(k) + ", so N > K - 2), got " +
+             std::to_string(n) + "; add points, close the curve or use levels 0");
+}
+
+// "batch": {"points": "p.npy", "offsets": "o.npy", "closed": "c.npy"}: the curves from .npy
+// files (npy.hpp). "closed" is optional: without it every curve is open.
+CurveBatch parse_batch(const Field& batch, const std::filesystem::path& base_dir,
+                       const MaskScheme& mask, int levels) {
+  batch.expect_object({"points", "offsets", "closed"},
+                      "a batch of .npy files {\"points\", \"offsets\", \"closed\" (optional: "
+                      "all open without it)}");
+  const Field points = batch.member("points", "a .npy file of [points, dim] float32 or float64");
+  const Field offsets =
+      batch.member("offsets",
+                   "a .npy file of [curves + 1] int64 offsets (curve c is rows offsets[c] .. "
+                   "offsets[c+1]-1 of \"points\")");
+  const std::optional<Field> closed = batch.optional_member("closed");
+  NpyCurveFiles files;
+  files.points = data_path(points, base_dir);
+  files.offsets = data_path(offsets, base_dir);
+  if (closed) files.closed = data_path(*closed, base_dir);
+  CurveBatch curves;
+  try {
+    curves = load_curve_batch(files);
+  } catch (const CurveFileError& e) {
+    switch (e.role()) {
+      case CurveFileError::Role::Points:
+        points.fail(e.what());
+      case CurveFileError::Role::Offsets:
+        offsets.fail(e.what());
+      case CurveFileError::Role::Closed:
+        closed.value_or(batch).fail(e.what());
+    }
+  }
+  for (std::size_t c = 0; c < curves.curve_count(); ++c)
+    check_open_curve(curves.curve_size(c), curves.closed[c] != 0, mask, levels, offsets,
+                     files.offsets.string() + ": curve " + std::to_string(c) + " (rows " +
+                         std::to_string(curves.offsets[c]) + " .. " +
+                         std::to_string(curves.offsets[c + 1] - 1) + "): ");
+  return curves;
+}
+
+// "pieces_file": "r.npy" holding [pieces, r, dim] float32 or float64.
+PieceBatch parse_pieces_file(const Field& file, const std::filesystem::path& base_dir,
+                             const IfsScheme& ifs, bool bezier) {
+  const std::filesystem::path path = data_path(file, base_dir);
+  PieceBatch batch;
+  try {
+    batch = read_pieces(path);
+  } catch (const InputError& e) {
+    file.fail(e.what());
+  }
+  if (batch.tuple_size != ifs.tuple_size) {
+    const int r = ifs.tuple_size;
+    file.fail(path.string() + ": shape (" + std::to_string(batch.piece_count()) + ", " +
+              std::to_string(batch.tuple_size) + ", " + std::to_string(batch.dim) +
+              "): expected pieces of " +
+              (bezier ? std::to_string(r) + " control points (a degree-" + std::to_string(r - 1) +
+                            " Bezier curve has degree + 1)"
+                      : std::to_string(r) +
+                            " points (the scheme's tuple size r = " + std::to_string(r) + ")") +
+              ", got " + std::to_string(batch.tuple_size));
+  }
+  return batch;
+}
+
+CurveBatch parse_curves(const Field& curves, const std::filesystem::path& base_dir,
+                        const MaskScheme& mask, int levels) {
+  const std::size_t count = curves.expect_array("a non-empty array of curves", 1);
+  Dimension dimension;
+  CurveBatch batch;
+  std::vector<std::vector<double>> coords(count);
+  std::vector<bool> closed(count);
+  for (std::size_t c = 0; c < count; ++c) {
+    const Field curve = curves[c];
+    curve.expect_object({"closed", "points", "points_file"}, "a curve");
+    if (const auto flag = curve.optional_member("closed")) closed[c] = flag->boolean();
+    coords[c] = read_curve_points(curve, base_dir, dimension);
+  }
+  batch.dim = dimension.dim;
+  for (std::size_t c = 0; c < count; ++c) {
+    const std::size_t n = coords[c].size() / static_cast<std::size_t>(batch.dim);
+    const Field curve = curves[c];
+    check_open_curve(n, closed[c], mask, levels,
+                     Field(curve.json(), curve.file(),
+                           curve.child_path(curve.has("points") ? "points" : "points_file")),
+                     "");
+    batch.add_curve(coords[c], closed[c]);
+  }
+  return batch;
+}
+
+PieceBatch parse_pieces(const Field& pieces, const IfsScheme& ifs, bool bezier) {
+  const std::size_t count = pieces.expect_array("a non-empty array of pieces", 1);
+  const std::size_t r = static_cast<std::size_t>(ifs.tuple_size);
+  const std::string expected =
+      bezier
+          ? std::to_string(r) + " control points (a degree-" + std::to_string(r - 1) +
+                " Bezier curve has degree + 1)"
+          : std::to_string(r) + " points (the scheme's tuple size r = " + std::to_string(r) + ")";
+  Dimension dimension;
+  PieceBatch batch;
+  batch.tuple_size = ifs.tuple_size;
+  for (std::size_t t = 0; t < count; ++t) {
+    const Field piece = pieces[t];
+    if (!piece.json().is_array()) piece.fail_expected("an array of " + expected);
+    if (piece.json().size() != r)
+      piece.fail("expected " + expected + ", got " + std::to_string(piece.json().size()));
+    for (std::size_t v = 0; v < r; ++v) read_point(piece[v], dimension, batch.coords);
+  }
+  batch.dim = dimension.dim;
+  return batch;
+}
+
+int parse_levels(const Field& root, Family family, const SpecOptions& options) {
+  const int max = family == Family::Curves ? kMaxCurveLevels : kMaxPieceLevels;
+  const std::string expected = "an integer from 0 to " + std::to_string(max);
+  std::optional<int> levels;
+  if (const auto field = root.optional_member("levels")) levels = field->integer(0, max);
+  if (options.levels) {
+    if (*options.levels < 0 || *options.levels > max)
+      throw InputError("--levels: expected " + expected + " for " +
+                       (family == Family::Curves ? "curves" : "pieces") + ", got " +
+                       std::to_string(*options.levels));
+    levels = options.levels;
+  }
+  if (!levels) root.member("levels", expected + " (or give --levels)");
+  return *levels;
+}
+
+// The data files a checked spec names, and where each inline curve's points came from.
+void record_inputs(const nlohmann::json& root, const std::filesystem::path& base_dir, Job& job) {
+  const auto resolve = [&](const nlohmann::json& name) {
+    std::filesystem::path path(name.get<std::string>());
+    return path.is_relative() ? base_dir / path : path;
+  };
+  if (const auto curves = root.find("curves"); curves != root.end()) {
+    for (std::size_t c = 0; c < curves->size(); ++c) {
+      const nlohmann::json& curve = (*curves)[c];
+      const std::string field = "curves[" + std::to_string(c) + "]";
+      if (const auto file = curve.find("points_file"); file != curve.end()) {
+        job.inputs.push_back({field + ".points_file", resolve(*file)});
+        job.curve_fields.push_back(field + ".points_file (" + file->get<std::string>() + ")");
+      } else {
+        job.curve_fields.push_back(field + ".points");
+      }
+    }
+  }
+  if (const auto batch = root.find("batch"); batch != root.end())
+    for (const char* key : {"points", "offsets", "closed"})
+      if (const auto file = batch->find(key); file != batch->end())
+        job.inputs.push_back({std::string("batch.") + key, resolve(*file)});
+  if (const auto file = root.find("pieces_file"); file != root.end())
+    job.inputs.push_back({"pieces_file", resolve(*file)});
+}
+
+}  // namespace
+
+Job parse_spec_text(std::string_view text, const std::string& label,
+                    const std::filesystem::path& base_dir, const SpecOptions& options) {
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string message = e.what();
+    if (const std::size_t close = message.find("] "); close != std::string::npos)
+      message = message.substr(close + 2);
+    throw InputError(one_line(label + ": malformed JSON: " + message));
+  } catch (const nlohmann::json::exception& e) {  // out_of_range: "number overflow parsing 'X'"
+    // Named by its field, found by parsing again (the exception knows the byte offset only).
+    std::string message = e.what();
+    const std::size_t open = message.find('\''), close = message.rfind('\'');
+    if (open != std::string::npos && close > open)
+      message = message.substr(open + 1, close - open - 1) + " is outside the range of double";
+    const std::string path = failing_path(text);
+    throw InputError(one_line(label + ": " + (path.empty() ? "" : path + ": ") + message));
+  }
+  const Field root(document, label);
+  root.expect_object({"version", "description", "scheme", "levels", "curves", "batch", "pieces",
+                      "pieces_file", "piece"},
+                     "a spec");
+  if (const auto version = root.optional_member("version")) {
+    if (!version->json().is_number_integer() || version->json().get<std::int64_t>() != 1)
+      version->fail_expected("1 (the only spec version)");
+  }
+  if (const auto description = root.optional_member("description")) description->string();
+
+  const Field scheme = root.member("scheme", "an object with a \"type\"");
+  if (!scheme.json().is_object()) scheme.fail_expected("an object with a \"type\"");
+  const char* const types = "bspline, chaikin, four-point, mask, ifs, bezier";
+  const Field type_field = scheme.member("type", std::string("one of ") + types);
+  const std::string type = type_field.string();
+
+  Job job;
+  job.label = label;
+  if (type == "bspline" || type == "chaikin" || type == "four-point" || type == "mask") {
+    job.family = Family::Curves;
+    job.mask = parse_mask_scheme(scheme, type, options);
+  } else if (type == "ifs" || type == "bezier") {
+    job.family = Family::Pieces;
+    job.bezier = type == "bezier";
+    job.ifs = job.bezier ? parse_bezier_scheme(scheme) : parse_ifs_scheme(scheme, options);
+  } else {
+    type_field.fail("unknown scheme type \"" + one_line(type) + "\"; expected one of " + types);
+  }
+
+  job.levels = parse_levels(root, job.family, options);
+  // Exactly one of two fields that give the same input; fails naming both when both are given.
+  const auto one_of = [&](const char* inline_key, const char* file_key) {
+    if (root.has(inline_key) && root.has(file_key))
+      root.fail(std::string("both \"") + inline_key + "\" and \"" + file_key + "\" given; \"" +
+                file_key + "\" replaces \"" + inline_key + "\", give one of them");
+    return root.has(file_key);
+  };
+  if (job.family == Family::Curves) {
+    for (const char* key : {"pieces", "pieces_file", "piece"})
+      if (const auto field = root.optional_member(key))
+        field->fail("not used by a curve scheme (\"" + type +
+                    "\"); curves go under \"curves\" or \"batch\"");
+    if (one_of("curves", "batch"))
+      job.curves = parse_batch(root.member("batch", ""), base_dir, job.mask, job.levels);
+    else
+      job.curves = parse_curves(
+          root.member("curves", "an array of curves (or \"batch\": curves from .npy files)"),
+          base_dir, job.mask, job.levels);
+  } else {
+    for (const char* key : {"curves", "batch"})
+      if (const auto field = root.optional_member(key))
+        field->fail("not used by a \"" + type +
+                    "\" scheme; its tuples of points go under \"pieces\" or \"pieces_file\"");
+    if (one_of("pieces", "pieces_file"))
+      job.pieces = parse_pieces_file(root.member("pieces_file", ""), base_dir, job.ifs, job.bezier);
+    else
+      job.pieces = parse_pieces(
+          root.member("pieces", "an array of pieces (or \"pieces_file\": a .npy file)"), job.ifs,
+          job.bezier);
+    const auto piece = root.optional_member("piece");
+    job.piece = piece ? parse_piece_kind(*piece, job.ifs.tuple_size)
+                      : default_piece_kind(job.bezier, job.ifs.tuple_size, job.pieces.dim);
+  }
+  record_inputs(document, base_dir, job);
+  return job;
+}
+
+Job parse_spec_file(const std::filesystem::path& path, const SpecOptions& options) {
+  const std::string text = read_text_file(path, "the spec");
+  Job job = parse_spec_text(text, path.string(), path.parent_path(), options);
+  job.inputs.insert(job.inputs.begin(), InputFile{"the spec", path});
+  return job;
+}
+
+}  // namespace subdiv::host
