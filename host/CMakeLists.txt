@@ -22,7 +22,7 @@ set(subdiv_build_type "${CMAKE_BUILD_TYPE}")
 if(subdiv_build_type STREQUAL "")
   set(subdiv_build_type "$<CONFIG>")
 endif()
-set_source_files_properties(bench/bench_command.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(bench/report.cpp PROPERTIES COMPILE_DEFINITIONS
   "SUBDIV_BUILD_TYPE=\"${subdiv_build_type}\"")
 add_executable(subdiv cli/main.cpp)
 target_link_libraries(subdiv PRIVATE subdiv_host subdiv_warnings)

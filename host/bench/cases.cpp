@@ -1,4 +1,4 @@
-#include "bench/bench_cases.hpp"
+#include "bench/cases.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -203,6 +203,22 @@ std::uint64_t curve_points_after(std::uint64_t n, int support, bool closed, int 
     }
   }
   return n;
+}
+
+std::uint64_t mask_points(const CurveBatch& input, int support, int level) {
+  std::uint64_t total = 0;
+  for (std::size_t c = 0; c < input.curve_count(); ++c)
+    total += curve_points_after(input.curve_size(c), support, input.closed[c] != 0, level);
+  return total;
+}
+
+// Logical bytes of the job: every level reads the previous level and writes its own.
+double mask_bytes(const CurveBatch& input, int support, int levels, std::size_t scalar) {
+  double total = 0;
+  for (int l = 1; l <= levels; ++l)
+    total +=
+        static_cast<double>(mask_points(input, support, l - 1) + mask_points(input, support, l));
+  return total * input.dim * static_cast<double>(scalar);
 }
 
 MaskScheme mask_of(const BenchCase& c) {
