@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "bench/bench_cases.hpp"
+#include "bench/cases.hpp"
 #include "bench/host_ceilings.hpp"
 #include "test_support.hpp"
 

@@ -6,7 +6,8 @@
 #include <filesystem>
 #include <random>
 
-#include "inputs/npy.hpp"
+#include "inputs/npy_reader.hpp"
+#include "outputs/npy_writer.hpp"
 #include "subdiv/reference.hpp"
 #include "subdiv/tolerance.hpp"
 #include "test_support.hpp"

@@ -18,7 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "inputs/npy.hpp"
+#include "inputs/npy_reader.hpp"
+#include "outputs/npy_writer.hpp"
 #include "outputs/output_file.hpp"
 #include "outputs/ply_writer.hpp"
 #include "outputs/raw_writer.hpp"

@@ -7,10 +7,10 @@
 #include <span>
 #include <string>
 
-#include "inputs/npy.hpp"
 #include "inputs/points_file.hpp"
 #include "inputs/sizes.hpp"
 #include "inputs/spec.hpp"
+#include "outputs/npy_writer.hpp"
 #include "python_numpy.hpp"
 #include "subdiv/error.hpp"
 #include "test_support.hpp"

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "inputs/json_field.hpp"
-#include "inputs/npy.hpp"
+#include "inputs/npy_reader.hpp"
 #include "inputs/points_file.hpp"
 #include "inputs/read_text.hpp"
 #include "subdiv/error.hpp"
@@ -342,7 +342,7 @@ void check_open_curve(std::size_t n, bool closed, const MaskScheme& mask, int le
 }
 
 // "batch": {"points": "p.npy", "offsets": "o.npy", "closed": "c.npy"}: the curves from .npy
-// files (npy.hpp). "closed" is optional: without it every curve is open.
+// files (npy_reader.hpp). "closed" is optional: without it every curve is open.
 CurveBatch parse_batch(const Field& batch, const std::filesystem::path& base_dir,
                        const MaskScheme& mask, int levels) {
   batch.expect_object({"points", "offsets", "closed"},

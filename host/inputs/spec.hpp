@@ -5,7 +5,7 @@
 //    "curves": [{"closed": false, "points": [[0,0],[1,2]] | "points_file": "poly.csv"}]}
 //   {"scheme": {"type": "ifs", ...} | {"type": "bezier", ...}, "levels": 8,
 //    "pieces": [[[0,0],[1,0],[0.5,0.866]]]}
-// Big inputs come from NumPy .npy files (npy.hpp), named relative to the spec's folder:
+// Big inputs come from NumPy .npy files (npy_reader.hpp), named relative to the spec's folder:
 //   "batch": {"points": "p.npy", "offsets": "o.npy", "closed": "c.npy"} replaces "curves":
 //     points [P, dim] float32/float64, offsets [C+1] int64 (curve c is rows offsets[c] ..
 //     offsets[c+1]-1), closed [C] bool/uint8 (optional: without it every curve is open);

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <span>
 
-#include "inputs/npy.hpp"
+#include "outputs/npy_writer.hpp"
 #include "outputs/output_file.hpp"
 #include "subdiv/error.hpp"
 

@@ -4,8 +4,8 @@
 #include <optional>
 #include <stdexcept>
 
-#include "inputs/npy.hpp"
 #include "outputs/csv_writer.hpp"
+#include "outputs/npy_writer.hpp"
 #include "outputs/ply_writer.hpp"
 #include "outputs/raw_writer.hpp"
 

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "inputs/npy.hpp"
+#include "inputs/npy_reader.hpp"
 #include "subdiv/error.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "inputs/npy.hpp"
+#include "inputs/npy_reader.hpp"
 
 #include <algorithm>
 #include <array>
@@ -13,48 +13,16 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "outputs/output_file.hpp"
 #include "subdiv/error.hpp"
 
 namespace subdiv::host {
 
 namespace {
 
-constexpr char kMagic[] = "\x93NUMPY";
-constexpr std::size_t kMagicSize = 6;
 constexpr std::uint64_t kMaxHeaderBytes = std::uint64_t{1} << 20;
-
-struct TypeInfo {
-  NpyType type;
-  const char* descr;
-  std::size_t size;
-};
-constexpr std::array<TypeInfo, 8> kTypes{{{NpyType::F4, "<f4", 4},
-                                          {NpyType::F8, "<f8", 8},
-                                          {NpyType::I4, "<i4", 4},
-                                          {NpyType::I8, "<i8", 8},
-                                          {NpyType::U4, "<u4", 4},
-                                          {NpyType::U8, "<u8", 8},
-                                          {NpyType::B1, "|b1", 1},
-                                          {NpyType::U1, "|u1", 1}}};
-
-const TypeInfo& info(NpyType type) {
-  for (const TypeInfo& t : kTypes)
-    if (t.type == type) return t;
-  throw std::logic_error("unknown NpyType");
-}
 
 std::string label_of(const std::filesystem::path& path, const std::string& label) {
   return label.empty() ? path.string() : label;
-}
-
-bool is_float(NpyType t) { return t == NpyType::F4 || t == NpyType::F8; }
-bool is_byte(NpyType t) { return t == NpyType::B1 || t == NpyType::U1; }
-
-// a * b, or nullopt on overflow.
-std::optional<std::uint64_t> multiply(std::uint64_t a, std::uint64_t b) {
-  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) return std::nullopt;
-  return a * b;
 }
 
 // A strict parser of the header dict NumPy writes, e.g.
@@ -191,12 +159,6 @@ class HeaderParser {
   std::size_t pos_ = 0;
 };
 
-std::optional<NpyType> type_of_descr(const std::string& descr) {
-  for (const TypeInfo& t : kTypes)
-    if (descr == t.descr) return t.type;
-  return std::nullopt;
-}
-
 // An open .npy file whose header has been read and checked.
 class NpyFile {
  public:
@@ -294,26 +256,26 @@ class NpyFile {
   }
 
   void read_header(std::uint64_t file_size) {
-    unsigned char start[kMagicSize + 2];
+    unsigned char start[kNpyMagicSize + 2];
     if (file_size < sizeof start ||
         std::fread(start, 1, sizeof start, file_.get()) != sizeof start ||
-        std::memcmp(start, kMagic, kMagicSize) != 0)
+        std::memcmp(start, kNpyMagic, kNpyMagicSize) != 0)
       throw InputError(label_ + ": not a NumPy .npy file; expected it to start with \\x93NUMPY");
-    header_.major = start[kMagicSize];
-    header_.minor = start[kMagicSize + 1];
+    header_.major = start[kNpyMagicSize];
+    header_.minor = start[kNpyMagicSize + 1];
     std::uint64_t header_len = 0;
     std::uint64_t prefix = 0;
     if (header_.major == 1 && header_.minor == 0) {
       unsigned char len[2];
       read_bytes(len, 2, file_size, "header length");
       header_len = len[0] | (std::uint64_t{len[1]} << 8);
-      prefix = kMagicSize + 4;
+      prefix = kNpyMagicSize + 4;
     } else if ((header_.major == 2 || header_.major == 3) && header_.minor == 0) {
       unsigned char len[4];
       read_bytes(len, 4, file_size, "header length");
       header_len = len[0] | (std::uint64_t{len[1]} << 8) | (std::uint64_t{len[2]} << 16) |
                    (std::uint64_t{len[3]} << 24);
-      prefix = kMagicSize + 6;
+      prefix = kNpyMagicSize + 6;
     } else {
       throw InputError(label_ + ": .npy format version " + std::to_string(header_.major) + "." +
                        std::to_string(header_.minor) + " not supported; expected 1.0, 2.0 or 3.0");
@@ -333,7 +295,7 @@ class NpyFile {
     HeaderParser(text, label_).parse(header_);
 
     const std::string& d = header_.descr;
-    header_.type = type_of_descr(d);
+    header_.type = npy_type_of_descr(d);
     if (!header_.type && d.size() >= 2 && d[0] == '>' && d.substr(1) != "u1" &&
         d.substr(1) != "b1" && d.substr(1) != "i1")
       throw InputError(label_ + ": dtype '" + d + "' is big-endian; expected little-endian ('<" +
@@ -349,12 +311,12 @@ class NpyFile {
     const std::size_t item = npy_item_size(*header_.type);
     std::uint64_t count = 1;
     for (std::uint64_t n : header_.shape) {
-      const auto product = multiply(count, n);
+      const auto product = npy_checked_product(count, n);
       if (!product)
         throw InputError(label_ + ": shape " + shape_text(header_.shape) + " too large");
       count = *product;
     }
-    const auto needed = multiply(count, item);
+    const auto needed = npy_checked_product(count, item);
     if (!needed) throw InputError(label_ + ": shape " + shape_text(header_.shape) + " too large");
     if (available < *needed)
       throw InputError(label_ + ": data truncated: shape " + shape_text(header_.shape) + " of '" +
@@ -401,17 +363,6 @@ void require_dim(const NpyFile& file, std::uint64_t dim, const char* what) {
                      " " + std::to_string(dim) + "; expected 1 to 4");
 }
 
-// The number of elements in the promised shape.
-std::uint64_t count_of(const std::vector<std::uint64_t>& shape) {
-  std::uint64_t count = 1;
-  for (std::uint64_t n : shape) {
-    const auto product = multiply(count, n);
-    if (!product) throw std::logic_error("npy shape too large");
-    count = *product;
-  }
-  return count;
-}
-
 // The cross-checks of a curve batch's offsets against its points' row count.
 void check_offsets(const std::vector<std::size_t>& offsets, std::size_t rows,
                    const std::string& offsets_label, const std::string& points_label) {
@@ -439,23 +390,7 @@ void check_offsets(const std::vector<std::size_t>& offsets, std::size_t rows,
 
 }  // namespace
 
-const char* npy_descr(NpyType type) { return info(type).descr; }
-std::size_t npy_item_size(NpyType type) { return info(type).size; }
-NpyType npy_float_type(Precision precision) {
-  return precision == Precision::F64 ? NpyType::F8 : NpyType::F4;
-}
-
-std::uint64_t NpyHeader::count() const { return count_of(shape); }
-
-std::string shape_text(const std::vector<std::uint64_t>& shape) {
-  std::string text = "(";
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    if (i > 0) text += ", ";
-    text += std::to_string(shape[i]);
-  }
-  if (shape.size() == 1) text += ",";
-  return text + ")";
-}
+std::uint64_t NpyHeader::count() const { return npy_element_count(shape); }
 
 NpyHeader read_npy_header(const std::filesystem::path& path, const std::string& label) {
   return NpyFile(path, label).header();
@@ -581,178 +516,6 @@ CurveBatch load_curve_batch(const NpyCurveFiles& files) {
   batch.offsets = std::move(offsets);
   batch.closed = std::move(closed);
   return batch;
-}
-
-std::string npy_header(NpyType type, const std::vector<std::uint64_t>& shape) {
-  const std::string dict = std::string("{'descr': '") + npy_descr(type) +
-                           "', 'fortran_order': False, 'shape': " + shape_text(shape) + ", }";
-  // Version 1.0 has a 2-byte length after 8 bytes of magic and version; 2.0 a 4-byte one. The
-  // whole header, newline included, is padded with spaces to a multiple of 64 bytes.
-  const auto padded = [&](std::size_t prefix) {
-    const std::size_t unpadded = prefix + dict.size() + 1;
-    return dict.size() + (64 - unpadded % 64) % 64;  // dict plus spaces, before the newline
-  };
-  std::size_t prefix = kMagicSize + 4;
-  int major = 1;
-  if (padded(prefix) + 1 > 0xFFFF) {
-    prefix = kMagicSize + 6;
-    major = 2;
-  }
-  const std::size_t body = padded(prefix) + 1;
-  std::string header(kMagic, kMagicSize);
-  header += static_cast<char>(major);
-  header += '\0';
-  for (std::size_t b = 0; b < prefix - kMagicSize - 2; ++b)
-    header += static_cast<char>((body >> (8 * b)) & 0xFF);
-  header += dict;
-  header.append(body - 1 - dict.size(), ' ');
-  header += '\n';
-  return header;
-}
-
-ScalarWriter::ScalarWriter(std::FILE* out, NpyType type, std::uint64_t count, std::string label)
-    : sink_(out, std::move(label)), type_(type), count_(count) {}
-
-void ScalarWriter::reserve(std::size_t n, const char* what) {
-  if (n > count_ - written_)
-    throw std::logic_error(sink_.label() + ": " + std::to_string(written_ + n) + " values " + what +
-                           ", over the " + std::to_string(count_) + " promised");
-  written_ += n;
-}
-
-void ScalarWriter::write(std::span<const double> values) {
-  if (!is_float(type_))
-    throw std::logic_error(sink_.label() + ": floats written to an integer array");
-  reserve(values.size(), "written");
-  if (type_ == NpyType::F4) {
-    for (double v : values) sink_.put(static_cast<float>(v));
-  } else {
-    for (double v : values) sink_.put(v);
-  }
-}
-
-void ScalarWriter::write(std::span<const std::size_t> values) {
-  if (is_float(type_) || is_byte(type_))
-    throw std::logic_error(sink_.label() + ": integers written to a float or flag array");
-  reserve(values.size(), "written");
-  const auto check = [&](std::size_t v, std::uint64_t max) {
-    if (v > max)
-      throw std::logic_error(sink_.label() + ": value " + std::to_string(v) + " out of range for " +
-                             npy_descr(type_));
-  };
-  for (std::size_t v : values) {
-    switch (type_) {
-      case NpyType::I4:
-        check(v, std::numeric_limits<std::int32_t>::max());
-        sink_.put(static_cast<std::int32_t>(v));
-        break;
-      case NpyType::U4:
-        check(v, std::numeric_limits<std::uint32_t>::max());
-        sink_.put(static_cast<std::uint32_t>(v));
-        break;
-      case NpyType::I8:
-        check(v, std::numeric_limits<std::int64_t>::max());
-        sink_.put(static_cast<std::int64_t>(v));
-        break;
-      default:
-        sink_.put(static_cast<std::uint64_t>(v));
-        break;
-    }
-  }
-}
-
-void ScalarWriter::write(std::span<const std::uint8_t> values) {
-  if (!is_byte(type_)) throw std::logic_error(sink_.label() + ": bytes written to a wider array");
-  reserve(values.size(), "written");
-  for (std::uint8_t v : values)
-    sink_.put(static_cast<std::uint8_t>(type_ == NpyType::B1 ? (v != 0 ? 1 : 0) : v));
-}
-
-void ScalarWriter::finish() {
-  if (written_ != count_)
-    throw std::logic_error(sink_.label() + ": finished after " + std::to_string(written_) +
-                           " values; " + std::to_string(count_) + " were promised");
-  sink_.flush();
-}
-
-NpyWriter::NpyWriter(std::FILE* out, NpyType type, const std::vector<std::uint64_t>& shape,
-                     std::string label)
-    : ScalarWriter(out, type, count_of(shape), std::move(label)) {
-  const std::string header = npy_header(type, shape);
-  sink_.bytes(header.data(), header.size());
-}
-
-CurveNpyWriter::CurveNpyWriter(std::FILE* points, std::FILE* offsets, std::uint64_t point_count,
-                               int dim, std::uint64_t curve_count, Precision precision,
-                               std::string points_label, std::string offsets_label)
-    : dim_(dim),
-      points_(points, npy_float_type(precision), {point_count, static_cast<std::uint64_t>(dim)},
-              std::move(points_label)),
-      offsets_(offsets, NpyType::I8, {curve_count + 1}, std::move(offsets_label)) {
-  const std::size_t zero = 0;
-  offsets_.write(std::span<const std::size_t>(&zero, 1));
-}
-
-void CurveNpyWriter::add(const CurveBatch& part) {
-  if (part.dim != dim_)
-    throw std::logic_error("CurveNpyWriter: a part of dim " + std::to_string(part.dim) +
-                           " added to an output of dim " + std::to_string(dim_));
-  points_.write(std::span<const double>(part.coords.data(),
-                                        part.point_count() * static_cast<std::size_t>(dim_)));
-  for (std::size_t c = 0; c < part.curve_count(); ++c) {
-    total_ += part.curve_size(c);
-    offsets_.write(std::span<const std::size_t>(&total_, 1));
-  }
-}
-
-void CurveNpyWriter::finish() {
-  points_.finish();
-  offsets_.finish();
-}
-
-void write_curves_npy(std::FILE* points, std::FILE* offsets, const CurveBatch& batch,
-                      Precision precision, const std::string& points_label,
-                      const std::string& offsets_label) {
-  CurveNpyWriter writer(points, offsets, batch.point_count(), batch.dim, batch.curve_count(),
-                        precision, points_label, offsets_label);
-  writer.add(batch);
-  writer.finish();
-}
-
-void write_pieces_npy(std::FILE* out, const PieceBatch& batch, Precision precision,
-                      const std::string& label) {
-  NpyWriter writer(out, npy_float_type(precision),
-                   {batch.piece_count(), static_cast<std::uint64_t>(batch.tuple_size),
-                    static_cast<std::uint64_t>(batch.dim)},
-                   label);
-  writer.write(std::span<const double>(
-      batch.coords.data(),
-      batch.piece_count() * static_cast<std::size_t>(batch.tuple_size) * batch.dim));
-  writer.finish();
-}
-
-std::string npy_offsets_path(const std::string& path) {
-  const std::string tail = path.size() >= 4 ? path.substr(path.size() - 4) : std::string();
-  std::string lower = tail;
-  for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (lower == ".npy") return path.substr(0, path.size() - 4) + ".offsets" + tail;
-  return path + ".offsets.npy";
-}
-
-void save_curves_npy(const std::string& path, const CurveBatch& batch, Precision precision) {
-  if (path == "-")
-    throw InputError("-o -: .npy curves need a file name (the offsets go to a second file)");
-  const std::string offsets_path = npy_offsets_path(path);
-  OutputFile points(path);
-  OutputFile offsets(offsets_path);
-  write_curves_npy(points.stream(), offsets.stream(), batch, precision, path, offsets_path);
-  OutputFile::commit_all({&offsets, &points});
-}
-
-void save_pieces_npy(const std::string& path, const PieceBatch& batch, Precision precision) {
-  OutputFile out(path);
-  write_pieces_npy(out.stream(), batch, precision, path == "-" ? "stdout" : path);
-  out.commit();
 }
 
 }  // namespace subdiv::host
