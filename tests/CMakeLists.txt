@@ -1,16 +1,25 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# One executable per test_*.cpp file; test_support.cpp is shared by all.
-file(GLOB test_sources CONFIGURE_DEPENDS test_*.cpp)
+# Tests in folders mirroring the code (engine/, host/inputs/, host/outputs/, cli/, bench/). One
+# executable, and one ctest label, per test_<name>.cpp, or per set of test_<name>.<topic>.cpp
+# (a suite split by topic); support/test_support.cpp is shared by all.
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(FILTER test_sources EXCLUDE REGEX "/tests/(support|fuzz)/")
+set(test_names "")
+foreach(src IN LISTS test_sources)
+  get_filename_component(name ${src} NAME_WE)  # test_cli.options.cpp -> test_cli
+  list(APPEND test_names ${name})
+  list(APPEND sources_of_${name} ${src})
+endforeach()
+list(REMOVE_DUPLICATES test_names)
 add_library(subdiv_test_support STATIC support/test_support.cpp)
 target_include_directories(subdiv_test_support PUBLIC support)
 target_link_libraries(subdiv_test_support PUBLIC engine GTest::gtest PRIVATE subdiv_warnings)
 target_compile_definitions(subdiv_test_support PUBLIC
   SUBDIV_CLI="$<TARGET_FILE:subdiv>" SUBDIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SUBDIV_BINARY_DIR="${PROJECT_BINARY_DIR}")
-foreach(src IN LISTS test_sources)
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+foreach(name IN LISTS test_names)
+  add_executable(${name} ${sources_of_${name}})
   target_link_libraries(${name} PRIVATE subdiv_test_support GTest::gtest_main subdiv_warnings)
   if(name MATCHES "^test_(plan|stream_plan)$")  # white-box tests of the engine's planners
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src
