@@ -1,7 +1,7 @@
 """Our PLY files read by other tools: meshio (Debian's python3-meshio) and assimp
 (assimp-utils), as users open them. Curves, Bezier pieces, tetrahedra and an indexed mesh are
 written by the subdiv program and read back; the points must be the CSV output's, the lines and
-faces the ones docs/conventions.md and host/ply_writer.hpp describe.
+faces the ones docs/conventions.md and host/outputs/ply_writer.hpp describe.
 
 usage: ply_readers.py SUBDIV EXAMPLES_DIR WORK_DIR
 """
