@@ -5,9 +5,10 @@
 #extension GL_GOOGLE_include_directive : require
 #include "scalar.glsl"
 #include "words.glsl"
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint PER = 1;
-layout(constant_id = 2) const uint CONTIGUOUS = 0;
+#include "spec_constants.h"
+layout(local_size_x_id = SUBDIV_SC_LOCAL_SIZE) in;
+layout(constant_id = SUBDIV_SC_COPY_PER) const uint PER = 1;
+layout(constant_id = SUBDIV_SC_COPY_CONTIGUOUS) const uint CONTIGUOUS = 0;
 
 layout(push_constant) uniform Push { uint count; } p;  // VEC4s in this dispatch
 

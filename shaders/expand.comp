@@ -4,8 +4,9 @@
 #extension GL_GOOGLE_include_directive : require
 #include "scalar.glsl"
 #include "words.glsl"
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint PER = 4;
+#include "spec_constants.h"
+layout(local_size_x_id = SUBDIV_SC_LOCAL_SIZE) in;
+layout(constant_id = SUBDIV_SC_EXPAND_PER) const uint PER = 4;
 
 layout(push_constant) uniform Push { uint count; } p;  // source VEC4s in this dispatch
 

@@ -5,8 +5,9 @@
 #extension GL_GOOGLE_include_directive : require
 #include "scalar.glsl"
 #include "kernel_params.h"
+#include "spec_constants.h"
 
-layout(local_size_x_id = 0) in;
+layout(local_size_x_id = SUBDIV_SC_LOCAL_SIZE) in;
 
 layout(push_constant) uniform Push { IfsLevelParams p; };
 

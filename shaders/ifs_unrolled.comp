@@ -13,26 +13,27 @@
 #include "scalar.glsl"
 #include "words.glsl"
 #include "kernel_params.h"
+#include "spec_constants.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const int DIM = 2;    // coordinates per point
-layout(constant_id = 2) const int R = 3;      // points per piece
-layout(constant_id = 3) const int M = 3;      // maps
-layout(constant_id = 4) const int ROWS = 9;   // distinct new points per parent
-layout(constant_id = 5) const int GROUP = 2;  // parents per invocation
+layout(local_size_x_id = SUBDIV_SC_LOCAL_SIZE) in;
+layout(constant_id = SUBDIV_SC_IFS_DIM) const int DIM = 2;     // coordinates per point
+layout(constant_id = SUBDIV_SC_IFS_TUPLE) const int R = 3;     // points per piece
+layout(constant_id = SUBDIV_SC_IFS_MAPS) const int M = 3;      // maps
+layout(constant_id = SUBDIV_SC_IFS_ROWS) const int ROWS = 9;   // distinct new points per parent
+layout(constant_id = SUBDIV_SC_IFS_GROUP) const int GROUP = 2; // parents per invocation
 // Points stored per parent: its children's, M*R, each copied from its row SLOT(s); or, for an
 // indexed mesh's last level, each distinct row once (OUTS = ROWS, SLOT(s) = s).
-layout(constant_id = 6) const int OUTS = 9;
+layout(constant_id = SUBDIV_SC_IFS_OUTS) const int OUTS = 9;
 // Whether SLOT(s) = s for every s (an indexed mesh's last level; the matrix form): then the
 // points stored are the rows in order, and each vec4 is stored as soon as its four scalars are
 // computed, so that no row stays live until the end (BENCHMARKS.md, entry 29).
-layout(constant_id = 7) const bool DIRECT = false;
+layout(constant_id = SUBDIV_SC_IFS_DIRECT) const bool DIRECT = false;
 // Whether every group's output starts on a 64-byte line whatever OUT_SCALARS: a last level
 // (out_stride whole lines) in a pipeline no other level shares, an indexed mesh's or a large
 // one's of groups of an odd number of vec4s (VulkanBackend::prepare).
-layout(constant_id = 8) const bool WHOLE_LINES = false;
-#define W(n) layout(constant_id = 100 + n) const SCALAR W##n = SCALAR(0);
-#define SLOT(n) layout(constant_id = 300 + n) const int SLOT##n = 0;
+layout(constant_id = SUBDIV_SC_IFS_WHOLE_LINES) const bool WHOLE_LINES = false;
+#define W(n) layout(constant_id = SUBDIV_SC_IFS_WEIGHT_BASE + n) const SCALAR W##n = SCALAR(0);
+#define SLOT(n) layout(constant_id = SUBDIV_SC_IFS_SLOT_BASE + n) const int SLOT##n = 0;
 W(0)
 W(1)
 W(2)

@@ -19,112 +19,114 @@
 #include "scalar.glsl"
 #include "words.glsl"
 #include "kernel_params.h"
+#include "spec_constants.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const int DIM = 2;       // coordinates per point
-layout(constant_id = 2) const int K = 4;         // mask length
-layout(constant_id = 3) const int PRE = 2;       // window points before m0/A
-layout(constant_id = 4) const int LOAD = 8;      // window points (whole vec4s)
-layout(constant_id = 5) const bool FAST = true;  // K <= 96: unrolled with the mask below
-layout(constant_id = 6) const bool BATCH = true; // block starts from the buffer, else one curve
-layout(constant_id = 7) const int ARITY = 2;     // outputs per input: 2^g for g levels
-layout(constant_id = 8) const int BLOCK = SUBDIV_MASK_BLOCK;  // outputs per invocation
-layout(constant_id = 10) const SCALAR S0 = SCALAR(0);
-layout(constant_id = 11) const SCALAR S1 = SCALAR(0);
-layout(constant_id = 12) const SCALAR S2 = SCALAR(0);
-layout(constant_id = 13) const SCALAR S3 = SCALAR(0);
-layout(constant_id = 14) const SCALAR S4 = SCALAR(0);
-layout(constant_id = 15) const SCALAR S5 = SCALAR(0);
-layout(constant_id = 16) const SCALAR S6 = SCALAR(0);
-layout(constant_id = 17) const SCALAR S7 = SCALAR(0);
-layout(constant_id = 18) const SCALAR S8 = SCALAR(0);
-layout(constant_id = 19) const SCALAR S9 = SCALAR(0);
-layout(constant_id = 20) const SCALAR S10 = SCALAR(0);
-layout(constant_id = 21) const SCALAR S11 = SCALAR(0);
-layout(constant_id = 22) const SCALAR S12 = SCALAR(0);
-layout(constant_id = 23) const SCALAR S13 = SCALAR(0);
-layout(constant_id = 24) const SCALAR S14 = SCALAR(0);
-layout(constant_id = 25) const SCALAR S15 = SCALAR(0);
-layout(constant_id = 26) const SCALAR S16 = SCALAR(0);
-layout(constant_id = 27) const SCALAR S17 = SCALAR(0);
-layout(constant_id = 28) const SCALAR S18 = SCALAR(0);
-layout(constant_id = 29) const SCALAR S19 = SCALAR(0);
-layout(constant_id = 30) const SCALAR S20 = SCALAR(0);
-layout(constant_id = 31) const SCALAR S21 = SCALAR(0);
-layout(constant_id = 32) const SCALAR S22 = SCALAR(0);
-layout(constant_id = 33) const SCALAR S23 = SCALAR(0);
-layout(constant_id = 34) const SCALAR S24 = SCALAR(0);
-layout(constant_id = 35) const SCALAR S25 = SCALAR(0);
-layout(constant_id = 36) const SCALAR S26 = SCALAR(0);
-layout(constant_id = 37) const SCALAR S27 = SCALAR(0);
-layout(constant_id = 38) const SCALAR S28 = SCALAR(0);
-layout(constant_id = 39) const SCALAR S29 = SCALAR(0);
-layout(constant_id = 40) const SCALAR S30 = SCALAR(0);
-layout(constant_id = 41) const SCALAR S31 = SCALAR(0);
-layout(constant_id = 42) const SCALAR S32 = SCALAR(0);
-layout(constant_id = 43) const SCALAR S33 = SCALAR(0);
-layout(constant_id = 44) const SCALAR S34 = SCALAR(0);
-layout(constant_id = 45) const SCALAR S35 = SCALAR(0);
-layout(constant_id = 46) const SCALAR S36 = SCALAR(0);
-layout(constant_id = 47) const SCALAR S37 = SCALAR(0);
-layout(constant_id = 48) const SCALAR S38 = SCALAR(0);
-layout(constant_id = 49) const SCALAR S39 = SCALAR(0);
-layout(constant_id = 50) const SCALAR S40 = SCALAR(0);
-layout(constant_id = 51) const SCALAR S41 = SCALAR(0);
-layout(constant_id = 52) const SCALAR S42 = SCALAR(0);
-layout(constant_id = 53) const SCALAR S43 = SCALAR(0);
-layout(constant_id = 54) const SCALAR S44 = SCALAR(0);
-layout(constant_id = 55) const SCALAR S45 = SCALAR(0);
-layout(constant_id = 56) const SCALAR S46 = SCALAR(0);
-layout(constant_id = 57) const SCALAR S47 = SCALAR(0);
-layout(constant_id = 58) const SCALAR S48 = SCALAR(0);
-layout(constant_id = 59) const SCALAR S49 = SCALAR(0);
-layout(constant_id = 60) const SCALAR S50 = SCALAR(0);
-layout(constant_id = 61) const SCALAR S51 = SCALAR(0);
-layout(constant_id = 62) const SCALAR S52 = SCALAR(0);
-layout(constant_id = 63) const SCALAR S53 = SCALAR(0);
-layout(constant_id = 64) const SCALAR S54 = SCALAR(0);
-layout(constant_id = 65) const SCALAR S55 = SCALAR(0);
-layout(constant_id = 66) const SCALAR S56 = SCALAR(0);
-layout(constant_id = 67) const SCALAR S57 = SCALAR(0);
-layout(constant_id = 68) const SCALAR S58 = SCALAR(0);
-layout(constant_id = 69) const SCALAR S59 = SCALAR(0);
-layout(constant_id = 70) const SCALAR S60 = SCALAR(0);
-layout(constant_id = 71) const SCALAR S61 = SCALAR(0);
-layout(constant_id = 72) const SCALAR S62 = SCALAR(0);
-layout(constant_id = 73) const SCALAR S63 = SCALAR(0);
-layout(constant_id = 74) const SCALAR S64 = SCALAR(0);
-layout(constant_id = 75) const SCALAR S65 = SCALAR(0);
-layout(constant_id = 76) const SCALAR S66 = SCALAR(0);
-layout(constant_id = 77) const SCALAR S67 = SCALAR(0);
-layout(constant_id = 78) const SCALAR S68 = SCALAR(0);
-layout(constant_id = 79) const SCALAR S69 = SCALAR(0);
-layout(constant_id = 80) const SCALAR S70 = SCALAR(0);
-layout(constant_id = 81) const SCALAR S71 = SCALAR(0);
-layout(constant_id = 82) const SCALAR S72 = SCALAR(0);
-layout(constant_id = 83) const SCALAR S73 = SCALAR(0);
-layout(constant_id = 84) const SCALAR S74 = SCALAR(0);
-layout(constant_id = 85) const SCALAR S75 = SCALAR(0);
-layout(constant_id = 86) const SCALAR S76 = SCALAR(0);
-layout(constant_id = 87) const SCALAR S77 = SCALAR(0);
-layout(constant_id = 88) const SCALAR S78 = SCALAR(0);
-layout(constant_id = 89) const SCALAR S79 = SCALAR(0);
-layout(constant_id = 90) const SCALAR S80 = SCALAR(0);
-layout(constant_id = 91) const SCALAR S81 = SCALAR(0);
-layout(constant_id = 92) const SCALAR S82 = SCALAR(0);
-layout(constant_id = 93) const SCALAR S83 = SCALAR(0);
-layout(constant_id = 94) const SCALAR S84 = SCALAR(0);
-layout(constant_id = 95) const SCALAR S85 = SCALAR(0);
-layout(constant_id = 96) const SCALAR S86 = SCALAR(0);
-layout(constant_id = 97) const SCALAR S87 = SCALAR(0);
-layout(constant_id = 98) const SCALAR S88 = SCALAR(0);
-layout(constant_id = 99) const SCALAR S89 = SCALAR(0);
-layout(constant_id = 100) const SCALAR S90 = SCALAR(0);
-layout(constant_id = 101) const SCALAR S91 = SCALAR(0);
-layout(constant_id = 102) const SCALAR S92 = SCALAR(0);
-layout(constant_id = 103) const SCALAR S93 = SCALAR(0);
-layout(constant_id = 104) const SCALAR S94 = SCALAR(0);
-layout(constant_id = 105) const SCALAR S95 = SCALAR(0);
+layout(local_size_x_id = SUBDIV_SC_LOCAL_SIZE) in;
+layout(constant_id = SUBDIV_SC_MASK_DIM) const int DIM = 2;        // coordinates per point
+layout(constant_id = SUBDIV_SC_MASK_SUPPORT) const int K = 4;      // mask length
+layout(constant_id = SUBDIV_SC_MASK_PRE) const int PRE = 2;        // window points before m0/A
+layout(constant_id = SUBDIV_SC_MASK_LOAD) const int LOAD = 8;      // window points (whole vec4s)
+layout(constant_id = SUBDIV_SC_MASK_FAST) const bool FAST = true;  // K <= 96: unrolled with the mask below
+layout(constant_id = SUBDIV_SC_MASK_BATCH) const bool BATCH = true; // block starts from the buffer, else one curve
+layout(constant_id = SUBDIV_SC_MASK_ARITY) const int ARITY = 2;    // outputs per input: 2^g for g levels
+layout(constant_id = SUBDIV_SC_MASK_BLOCK) const int BLOCK = SUBDIV_MASK_BLOCK;  // outputs per invocation
+#define S(n) layout(constant_id = SUBDIV_SC_MASK_TAP_BASE + n) const SCALAR S##n = SCALAR(0);
+S(0)
+S(1)
+S(2)
+S(3)
+S(4)
+S(5)
+S(6)
+S(7)
+S(8)
+S(9)
+S(10)
+S(11)
+S(12)
+S(13)
+S(14)
+S(15)
+S(16)
+S(17)
+S(18)
+S(19)
+S(20)
+S(21)
+S(22)
+S(23)
+S(24)
+S(25)
+S(26)
+S(27)
+S(28)
+S(29)
+S(30)
+S(31)
+S(32)
+S(33)
+S(34)
+S(35)
+S(36)
+S(37)
+S(38)
+S(39)
+S(40)
+S(41)
+S(42)
+S(43)
+S(44)
+S(45)
+S(46)
+S(47)
+S(48)
+S(49)
+S(50)
+S(51)
+S(52)
+S(53)
+S(54)
+S(55)
+S(56)
+S(57)
+S(58)
+S(59)
+S(60)
+S(61)
+S(62)
+S(63)
+S(64)
+S(65)
+S(66)
+S(67)
+S(68)
+S(69)
+S(70)
+S(71)
+S(72)
+S(73)
+S(74)
+S(75)
+S(76)
+S(77)
+S(78)
+S(79)
+S(80)
+S(81)
+S(82)
+S(83)
+S(84)
+S(85)
+S(86)
+S(87)
+S(88)
+S(89)
+S(90)
+S(91)
+S(92)
+S(93)
+S(94)
+S(95)
 
 const int WINDOW_VECS = LOAD * DIM / 4;
 const int BLOCK_VECS = BLOCK * DIM / 4;

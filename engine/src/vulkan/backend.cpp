@@ -8,6 +8,7 @@
 #include <map>
 
 #include "kernel_params.h"
+#include "spec_constants.h"
 #include "subdiv/error.hpp"
 #include "vulkan/ceilings.hpp"
 
@@ -147,16 +148,18 @@ void store_block_starts(void* target, const MaskPlan& plan, int level) {
 // batch or single curve, arity, block, mask.
 Specialization mask_specialization(const MaskPlan& plan, const MaskStep& step, bool batch) {
   Specialization spec;
-  spec.set(1, plan.dim).set(2, step.support()).set(3, step.pre).set(4, step.load);
-  spec.set(5, static_cast<std::uint32_t>(plan.unrolled));  // bool constants are 32 bits
-  spec.set(6, static_cast<std::uint32_t>(batch));
-  spec.set(7, step.arity).set(8, step.block);
+  spec.set(SUBDIV_SC_MASK_DIM, plan.dim).set(SUBDIV_SC_MASK_SUPPORT, step.support());
+  spec.set(SUBDIV_SC_MASK_PRE, step.pre).set(SUBDIV_SC_MASK_LOAD, step.load);
+  // bool constants (FAST, BATCH) are 32 bits
+  spec.set(SUBDIV_SC_MASK_FAST, static_cast<std::uint32_t>(plan.unrolled));
+  spec.set(SUBDIV_SC_MASK_BATCH, static_cast<std::uint32_t>(batch));
+  spec.set(SUBDIV_SC_MASK_ARITY, step.arity).set(SUBDIV_SC_MASK_BLOCK, step.block);
   for (int i = 0; i < std::min(step.support(), SUBDIV_MASK_MAX_FAST_SUPPORT); ++i) {
     const double s = step.mask[static_cast<std::size_t>(i)];
     if (plan.scalar_bytes == 8)
-      spec.set(10 + static_cast<std::uint32_t>(i), s);
+      spec.set(SUBDIV_SC_MASK_TAP_BASE + static_cast<std::uint32_t>(i), s);
     else
-      spec.set(10 + static_cast<std::uint32_t>(i), static_cast<float>(s));
+      spec.set(SUBDIV_SC_MASK_TAP_BASE + static_cast<std::uint32_t>(i), static_cast<float>(s));
   }
   return spec;
 }
@@ -329,30 +332,33 @@ Specialization ifs_specialization(const IfsPlan& plan, const IfsScheme& scheme, 
                                   bool direct, bool whole_lines) {
   const int maps = scheme.map_count(), rows = scheme.row_count();
   Specialization spec;
-  spec.set(1, plan.dim).set(2, plan.tuple_size).set(3, maps).set(4, rows);
-  spec.set(5, plan.group);
-  spec.set(6, rows_out ? rows : maps * plan.tuple_size);
-  spec.set(8, static_cast<std::uint32_t>(whole_lines));
+  spec.set(SUBDIV_SC_IFS_DIM, plan.dim).set(SUBDIV_SC_IFS_TUPLE, plan.tuple_size);
+  spec.set(SUBDIV_SC_IFS_MAPS, maps).set(SUBDIV_SC_IFS_ROWS, rows);
+  spec.set(SUBDIV_SC_IFS_GROUP, plan.group);
+  spec.set(SUBDIV_SC_IFS_OUTS, rows_out ? rows : maps * plan.tuple_size);
+  spec.set(SUBDIV_SC_IFS_WHOLE_LINES, static_cast<std::uint32_t>(whole_lines));
   for (std::size_t i = 0; i < scheme.rows.size(); ++i) {
-    const auto id = static_cast<std::uint32_t>(100 + i);
+    const auto id = static_cast<std::uint32_t>(SUBDIV_SC_IFS_WEIGHT_BASE + i);
     if (plan.scalar_bytes == 8)
       spec.set(id, scheme.rows[i]);
     else
       spec.set(id, static_cast<float>(scheme.rows[i]));
   }
   if (rows_out) {
-    for (int q = 0; q < rows; ++q) spec.set(static_cast<std::uint32_t>(300 + q), q);
-    spec.set(7, static_cast<std::uint32_t>(direct));
+    for (int q = 0; q < rows; ++q)
+      spec.set(static_cast<std::uint32_t>(SUBDIV_SC_IFS_SLOT_BASE + q), q);
+    spec.set(SUBDIV_SC_IFS_DIRECT, static_cast<std::uint32_t>(direct));
     return spec;
   }
   bool own_rows = true;  // the matrix form
   for (int j = 0; j < maps; ++j)
     for (int v = 0; v < plan.tuple_size; ++v)
       own_rows = own_rows && scheme.maps[j][v] == j * plan.tuple_size + v;
-  spec.set(7, static_cast<std::uint32_t>(direct && own_rows));
+  spec.set(SUBDIV_SC_IFS_DIRECT, static_cast<std::uint32_t>(direct && own_rows));
   for (int j = 0; j < maps; ++j)
     for (int v = 0; v < plan.tuple_size; ++v)
-      spec.set(static_cast<std::uint32_t>(300 + j * plan.tuple_size + v), scheme.maps[j][v]);
+      spec.set(static_cast<std::uint32_t>(SUBDIV_SC_IFS_SLOT_BASE + j * plan.tuple_size + v),
+               scheme.maps[j][v]);
   return spec;
 }
 

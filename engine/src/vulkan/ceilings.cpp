@@ -4,6 +4,8 @@
 #include <cstring>
 #include <functional>
 
+#include "spec_constants.h"
+
 namespace subdiv::vk {
 
 namespace {
@@ -93,7 +95,7 @@ std::vector<CeilingShader> ceiling_shaders(const DeviceInfo& info) {
                  (contiguous ? "contiguous" : "strided");
         s.access = access;
         s.kernel = std::string("copy") + a.variant;
-        s.constants.set(1, per).set(2, contiguous);
+        s.constants.set(SUBDIV_SC_COPY_PER, per).set(SUBDIV_SC_COPY_CONTIGUOUS, contiguous);
         s.element = a.element;
         s.per_invocation = per;
         shaders.push_back(std::move(s));
@@ -102,7 +104,7 @@ std::vector<CeilingShader> ceiling_shaders(const DeviceInfo& info) {
     s.name = access == "vec4" ? "expand_shader_1to2" : "expand_shader_1to2_" + access;
     s.access = access;
     s.kernel = std::string("expand") + a.variant;
-    s.constants.set(1, 4u);
+    s.constants.set(SUBDIV_SC_EXPAND_PER, 4u);
     s.element = a.element;
     s.per_invocation = 4;
     s.out_factor = 2;

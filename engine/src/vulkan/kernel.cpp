@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "spec_constants.h"
 #include "vulkan/check.hpp"
 
 namespace subdiv::vk {
@@ -65,7 +66,7 @@ Kernel Kernel::create(VkDevice device, VkPipelineCache cache, const std::string&
 
   ShaderModule module = make_shader_module(device, embedded_shader(name));
   // Constant 0 is the workgroup size; the others follow it in one data block.
-  std::vector<VkSpecializationMapEntry> entries{{0, 0, sizeof(std::uint32_t)}};
+  std::vector<VkSpecializationMapEntry> entries{{SUBDIV_SC_LOCAL_SIZE, 0, sizeof(std::uint32_t)}};
   std::vector<std::byte> data(sizeof(std::uint32_t));
   std::memcpy(data.data(), &k.local_size_, sizeof(std::uint32_t));
   for (VkSpecializationMapEntry e : constants.entries()) {
