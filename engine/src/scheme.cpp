@@ -16,6 +16,17 @@
 
 namespace subdiv {
 
+
+std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels) {
+  for (int l = 0; l < levels && n > 0; ++l) {
+    if (n >= kMaxRefinedSize / 2) return kMaxRefinedSize;
+    const auto shrink = static_cast<std::uint64_t>(support - 2);
+    n = closed ? 2 * n : (2 * n > shrink ? 2 * n - shrink : 0);
+  }
+  return n;
+}
+
+
 namespace {
 
 // C(n, k) as a double. Exact for the small n used here (every intermediate value is an integer

@@ -74,15 +74,6 @@ CurvePart window_part(std::uint64_t curve, std::uint64_t n, bool closed, int sup
 
 }  // namespace
 
-std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels) {
-  for (int l = 0; l < levels && n > 0; ++l) {
-    if (n >= kSaturated / 2) return kSaturated;
-    const auto shrink = static_cast<std::uint64_t>(support - 2);
-    n = closed ? 2 * n : (2 * n > shrink ? 2 * n - shrink : 0);
-  }
-  return n;
-}
-
 CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
                                   const std::vector<std::uint8_t>& closed, int support, int levels,
                                   std::uint64_t chunk_points, int group) {

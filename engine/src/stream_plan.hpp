@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "subdiv/scheme.hpp"
+
 namespace subdiv {
 
 // One curve of a chunk's batch.
@@ -70,7 +72,7 @@ struct PieceStreamPlan {
 // The most output points a stream plans (2^44: 140 TB of 2-D float32) and the most pieces or
 // points of one curve it counts (sizes saturate there).
 inline constexpr double kMaxStreamPoints = 17592186044416.0;
-inline constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+inline constexpr std::uint64_t kSaturated = kMaxRefinedSize;
 
 // Plans chunks of at most `chunk_pieces` output pieces for `roots` pieces under `maps` maps
 // refined `levels` times. When split, an even number of levels lies below the split level, so
@@ -78,8 +80,5 @@ inline constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
 PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
                                   std::uint64_t chunk_pieces);
 
-// Points of a curve of n points after `levels` levels of a mask of support K (0 once an open
-// curve has shrunk away); saturates at 2^62.
-std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels);
 
 }  // namespace subdiv

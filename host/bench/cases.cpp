@@ -110,7 +110,7 @@ std::vector<BenchCase> make_cases() {
   BenchCase long_one = batch;
   long_one.name = "long-bspline3-d2-L5";
   long_one.items = long_one.quick_items = 1;
-  const auto out_per_curve = curve_points_after(16, 5, false, 5);
+  const auto out_per_curve = refined_size(16, false, 5, 5);
   long_one.item_points = control_points_for(batch.items * out_per_curve, 5, false, 5);
   long_one.quick_item_points = control_points_for(batch.quick_items * out_per_curve, 5, false, 5);
   long_one.description = "one open cubic curve with the batch's output size";
@@ -193,22 +193,10 @@ const std::vector<BenchCase>& bench_cases() {
   return cases;
 }
 
-std::uint64_t curve_points_after(std::uint64_t n, int support, bool closed, int levels) {
-  for (int l = 0; l < levels; ++l) {
-    if (closed) {
-      n *= 2;
-    } else {
-      const auto k = static_cast<std::uint64_t>(support);
-      n = 2 * n + 2 > k ? 2 * n + 2 - k : 0;
-    }
-  }
-  return n;
-}
-
 std::uint64_t mask_points(const CurveBatch& input, int support, int level) {
   std::uint64_t total = 0;
   for (std::size_t c = 0; c < input.curve_count(); ++c)
-    total += curve_points_after(input.curve_size(c), support, input.closed[c] != 0, level);
+    total += refined_size(input.curve_size(c), input.closed[c] != 0, support, level);
   return total;
 }
 

@@ -59,9 +59,7 @@ IfsScheme ifs_of(const BenchCase& c);
 CurveBatch curves_of(const BenchCase& c, bool quick);
 PieceBatch pieces_of(const BenchCase& c, bool quick);
 
-// Points in the last level of a curve of n points after `levels` levels (support K): the
-// engine's refined_size (engine/src/stream_plan.hpp), which the public headers do not offer.
-std::uint64_t curve_points_after(std::uint64_t n, int support, bool closed, int levels);
+
 // Points of every curve of `input` after `level` levels, and the logical bytes of the job:
 // every level reads the previous level and writes its own (`scalar` bytes a coordinate).
 std::uint64_t mask_points(const CurveBatch& input, int support, int level);

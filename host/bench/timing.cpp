@@ -4,6 +4,7 @@
 #include <new>
 
 #include "bench/cli_case.hpp"
+#include "cli/library_words.hpp"
 #include "inputs/json_field.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
@@ -178,7 +179,7 @@ void guarded(CaseResult& r, Body body) {
     body();
   } catch (const CapacityError& e) {
     r.status = "skipped";
-    r.reason = one_line(e.what());
+    r.reason = one_line(in_cli_words(e.what()));
     if (e.needed_bytes() > 0)
       r.reason += " (needs " + std::to_string(e.needed_bytes() / kMiB) + " MiB)";
   } catch (const std::bad_alloc&) {
@@ -186,7 +187,7 @@ void guarded(CaseResult& r, Body body) {
     r.reason = "out of host memory";
   } catch (const DeviceError& e) {
     r.status = "error";
-    r.reason = one_line(e.what());
+    r.reason = one_line(in_cli_words(e.what()));
   }
 }
 

@@ -50,7 +50,7 @@ double max_abs_of(const std::vector<double>& coords) {
 double curve_work(std::uint64_t n, int support, bool closed, int levels, int dim) {
   double work = 0;
   for (int l = 1; l <= levels; ++l)
-    work += static_cast<double>(curve_points_after(n, support, closed, l)) * dim;
+    work += static_cast<double>(refined_size(n, closed, support, l)) * dim;
   return work;
 }
 
@@ -98,7 +98,7 @@ class CurveCheck {
              std::to_string(input_.curve_count());
     for (std::size_t c = 0; c < input_.curve_count(); ++c) {
       const std::uint64_t expected =
-          curve_points_after(input_.curve_size(c), K_, input_.closed[c] != 0, levels_);
+          refined_size(input_.curve_size(c), input_.closed[c] != 0, K_, levels_);
       if (gpu.curve_size(c) != expected)
         return "curve " + std::to_string(c) + " has " + std::to_string(gpu.curve_size(c)) +
                " points, expected " + std::to_string(expected);

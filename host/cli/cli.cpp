@@ -11,6 +11,7 @@
 
 #include "cli/cli_text.hpp"
 #include "cli/host_error.hpp"
+#include "cli/library_words.hpp"
 #include "commands/commands.hpp"
 #include "commit.hpp"  // SUBDIV_COMMIT, generated at build time
 #include "inputs/json_field.hpp"
@@ -284,7 +285,7 @@ int run_cli(int argc, char** argv) {
     if (bench_app->parsed()) return run_bench(bench, stdout);
     return run_devices(stdout);
   } catch (const Error& e) {
-    return report(e.what(), exit_code_for(e.kind()));
+    return report(in_cli_words(e.what()), exit_code_for(e.kind()));
   } catch (const std::bad_alloc&) {
     return report("out of memory", exit_code::runtime_failure);
   } catch (const std::exception& e) {

@@ -4,15 +4,18 @@
 #include <cstdint>
 #include <string>
 
+#include "subdiv/bytes.hpp"
+
 namespace subdiv::host {
 
-// "1048576", "512K", "64M", "1.5G", "2T" (powers of 1024; an optional trailing "B" or "iB").
-// Throws InputError naming `option` when the text is not such a size or is zero.
-std::uint64_t parse_size(const std::string& text, const std::string& option = "--memory-limit");
+// The library's size syntax (subdiv/bytes.hpp), an error naming --memory-limit by default.
+inline std::uint64_t parse_size(const std::string& text,
+                                const std::string& option = "--memory-limit") {
+  return subdiv::parse_size(text, option);
+}
 
-// "12.0 MiB", "3.20 GiB", "512 B": for messages. Takes a double so that estimates beyond 2^64
-// can still be printed.
-std::string format_bytes(double bytes);
+// "12.0 MiB", "3.20 GiB", "512 B", as the CLI prints sizes (subdiv::format_size).
+inline std::string format_bytes(double bytes) { return subdiv::format_size(bytes); }
 
 // The limit a job gets when --memory-limit is not given: half of the physical memory.
 std::uint64_t default_memory_limit();

@@ -1,10 +1,16 @@
 // Scheme descriptions: what one refinement level does. They know nothing of backends.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace subdiv {
+
+// Points of a curve of `n` points after `levels` levels of a mask of `support` taps: 2n closed,
+// 2n - support + 2 open (0 once an open curve has shrunk away); saturates at kMaxRefinedSize.
+inline constexpr std::uint64_t kMaxRefinedSize = std::uint64_t{1} << 62;
+std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels);
 
 // A subdivision mask s_0 .. s_{K-1}: one level maps a_n to b_m = sum_n s_{m-2n} a_n.
 struct MaskScheme {
