@@ -26,7 +26,7 @@ layout(constant_id = SUBDIV_SC_IFS_GROUP) const int GROUP = 2; // parents per in
 layout(constant_id = SUBDIV_SC_IFS_OUTS) const int OUTS = 9;
 // Whether SLOT(s) = s for every s (an indexed mesh's last level; the matrix form): then the
 // points stored are the rows in order, and each vec4 is stored as soon as its four scalars are
-// computed, so that no row stays live until the end (BENCHMARKS.md, entry 29).
+// computed, so that no row stays live until the end.
 layout(constant_id = SUBDIV_SC_IFS_DIRECT) const bool DIRECT = false;
 // Whether every group's output starts on a 64-byte line whatever OUT_SCALARS: a last level
 // (out_stride whole lines) in a pipeline no other level shares, an indexed mesh's or a large
@@ -269,8 +269,7 @@ void main() {
   const uint in_at = (first * uint(IN_SCALARS) - p.in_base) / 4u;
   [[unroll]] for (int v = 0; v < IN_SCALARS / 4; ++v) parents[v] = load_vec4(in_at + uint(v));
 
-  // p.out_stride: GROUP*OUTS*DIM (packed), or more, to whole 64-byte lines, in a last level
-  // (BENCHMARKS.md, entries 29 and 30).
+  // p.out_stride: GROUP*OUTS*DIM (packed), or more, to whole 64-byte lines, in a last level.
   const uint out_at = (first * p.out_stride - p.out_base) / 4u;
   if (DIRECT) {
     [[unroll]] for (int v = 0; v < PAIRED; v += 2) {

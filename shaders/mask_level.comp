@@ -13,7 +13,7 @@
 // per-lane memory operations limits it more than bytes; so the kernel has no data-dependent
 // branch, and uses few, wide loads and stores. Loads of positions count too: a block's curve
 // and then the curve's record, two dependent loads, made a batch 1.3x slower than the one
-// load of its block's positions (BENCHMARKS.md, entry 22).
+// load of its block's positions.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "scalar.glsl"

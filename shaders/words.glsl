@@ -19,8 +19,8 @@
 // The texel-input variants: binding 0 is a uniform texel buffer of R32G32B32A32_UINT texels,
 // one vec4 or half a dvec4 each. llvmpipe fetches the texels of all lanes with one gather,
 // where a storage-buffer load is a scalar load per lane and component whose value it then
-// moves into the lane's slot through memory, a store-forwarding stall each time (BENCHMARKS.md,
-// entry 33); a 1:2 expand shader ran 2.5x faster reading texels.
+// moves into the lane's slot through memory, a store-forwarding stall each time; a
+// 1:2 expand shader ran 2.5x faster reading texels.
 layout(set = 0, binding = 0) uniform usamplerBuffer in_texels;
 #ifdef SUBDIV_F64
 VEC4 load_vec4(uint i) {
@@ -60,7 +60,7 @@ SCALAR load_scalar(uint i) { return in_s[i]; }
 // ---- output: binding 1 ----
 // store_vec4_pair(i, a, b) stores vec4s i (even) and i + 1: in 64-bit words as one store of
 // four words, whose per-lane loop on llvmpipe costs less per word than two stores of two
-// (the mask kernel 5-10 % faster, BENCHMARKS.md, entry 39). Binding 1 starts on 32 bytes
+// (the mask kernel 5-10 % faster). Binding 1 starts on 32 bytes
 // (PlanLimits::binding_alignment), so an even i is a whole u64vec4.
 #ifdef SUBDIV_WORDS64_ENABLED
 layout(std430, set = 0, binding = 1) writeonly buffer Out { u64vec2 out_words[]; };

@@ -15,16 +15,14 @@ namespace {
 template <typename Scheme, typename Batch, typename Result, typename Refine>
 class ReferenceRun : public PreparedRun {
  public:
-  ReferenceRun(const Scheme& scheme, const Batch& input, int levels, bool all_levels,
-               Refine refine)
+  ReferenceRun(const Scheme& scheme, const Batch& input, int levels, bool all_levels, Refine refine)
       : scheme_(scheme), input_(input), levels_(levels), all_(all_levels), refine_(refine) {}
 
   RunTiming run() override {
     const auto start = std::chrono::steady_clock::now();
     result_.levels = refine_(scheme_, input_, levels_, all_);
     const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return {ms, 0};
   }
   void read(CurveResult& result) const override { take(result); }

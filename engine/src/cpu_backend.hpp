@@ -28,8 +28,7 @@ class CpuBackend : public RefineBackend {
   std::unique_ptr<PreparedRun> prepare(const MaskScheme& scheme,
                                        std::shared_ptr<const MaskPlan> plan,
                                        const CurveBatch& input, bool all_levels) override;
-  std::unique_ptr<PreparedRun> prepare(const IfsScheme& scheme,
-                                       std::shared_ptr<const IfsPlan> plan,
+  std::unique_ptr<PreparedRun> prepare(const IfsScheme& scheme, std::shared_ptr<const IfsPlan> plan,
                                        const PieceBatch& input, bool all_levels) override;
 
  private:

@@ -91,8 +91,8 @@ class MemoryReuse {
 
 // What a job may hold at once: its memory limit, else all there is (the device's limits still
 // apply, through the plans the backend measures).
-StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held,
-                           const Kernels& kernels, bool on_device) {
+StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held, const Kernels& kernels,
+                           bool on_device) {
   StreamMemory memory;
   memory.limit = options.memory_limit.value_or(~std::uint64_t{0} >> 2);
   // A given limit keeps 1/8 of itself and 4 MiB (at most half of it) for the process's
@@ -121,9 +121,8 @@ ChunkRunner<F> chunk_runner(RefineBackend& backend, const typename F::Scheme& sc
                        const typename F::Batch& batch, int levels, std::uint64_t may_hold) {
     PlanLimits within = limits;
     within.memory = std::min(within.memory, may_hold);
-    return measure<F>([&] {
-      return F::plan(scheme, batch, levels, precision, within, choice, policy);
-    });
+    return measure<F>(
+        [&] { return F::plan(scheme, batch, levels, precision, within, choice, policy); });
   };
   runner.refine = [&backend, &scheme, precision, choice, &policy, limits](
                       const typename F::Batch& batch, int levels, typename F::Batch& out) {
@@ -140,7 +139,7 @@ ChunkRunner<F> chunk_runner(RefineBackend& backend, const typename F::Scheme& sc
 template <typename Plan>
 void count_dispatches(const Plan& plan, int from, JobSummary& summary) {
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
-    summary.levels[from + l].dispatches = plan.levels[l].chunks.size();
+    summary.levels[from + l].dispatches = plan.levels[l].dispatches.size();
     summary.levels[from + l].fused = !plan.levels[l].stored;
   }
 }
@@ -165,8 +164,8 @@ template <typename F>
 KernelChoice FamilyJobs<F>::whole_choice(const Scheme& scheme, const Batch& batch,
                                          const RefineOptions& options, bool repeated) const {
   KernelChoice choice;
-  choice.fuse = backend_.on_device() &&
-                F::fuse(scheme, batch, options, backend_.policy(), repeated, true);
+  choice.fuse =
+      backend_.on_device() && F::fuse(scheme, batch, options, backend_.policy(), repeated, true);
   choice.all_levels = options.all_levels;
   choice.indexed = options.indexed;
   return choice;
@@ -183,8 +182,8 @@ Kernels FamilyJobs<F>::kernels(const Scheme& scheme, const Batch& batch,
   const typename F::KernelTraits traits = F::kernel_traits(scheme, batch, options, policy);
   const bool fuse = traits.can_fuse && F::fuse(scheme, batch, options, policy, false, true);
   const std::vector<Kernels> candidates =
-      kernel_candidates(backend_.driver_bytes(), traits.unroll, fuse, traits.unrolled,
-                        traits.fused, traits.pipelines);
+      kernel_candidates(backend_.driver_bytes(), traits.unroll, fuse, traits.unrolled, traits.fused,
+                        traits.pipelines);
   if (!streamed || !options.limit_covers_process || !options.memory_limit)
     return candidates.front();
   const double last = F::output_points(scheme, batch, options.levels);
@@ -203,24 +202,22 @@ typename F::Result FamilyJobs<F>::refine(const Scheme& scheme, const Batch& batc
   const KernelChoice choice = whole_choice(scheme, batch, options, false);
   std::optional<typename F::Plan> plan;
   const Measured whole = measure<F>([&]() -> const typename F::Plan& {
-    return plan.emplace(
-        F::plan(scheme, batch, options.levels, precision, limits(options), choice,
-                backend_.policy()));
+    return plan.emplace(F::plan(scheme, batch, options.levels, precision, limits(options), choice,
+                                backend_.policy()));
   });
   typename F::Result result;
   if (whole.fits()) {
-    const std::unique_ptr<PreparedRun> run = backend_.prepare(
-        scheme, std::make_shared<const typename F::Plan>(std::move(*plan)), batch,
-        options.all_levels);
+    const std::unique_ptr<PreparedRun> run =
+        backend_.prepare(scheme, std::make_shared<const typename F::Plan>(std::move(*plan)), batch,
+                         options.all_levels);
     const RunTiming t = run->run();
     if (backend_.on_device()) timing = t;
     run->read(result);
   } else {
     // Too large to hold on the device at once: streamed into one batch, where that fits.
-    const std::uint64_t bytes =
-        saturating_u64(F::output_points(scheme, batch, options.levels) * batch.dim *
-                           static_cast<double>(sizeof(double)),
-                       ~std::uint64_t{0} >> 2);
+    const std::uint64_t bytes = saturating_u64(F::output_points(scheme, batch, options.levels) *
+                                                   batch.dim * static_cast<double>(sizeof(double)),
+                                               ~std::uint64_t{0} >> 2);
     if (!backend_.on_device() || options.all_levels || bytes > host_memory(options))
       throw CapacityError(*whole.refusal, whole.needed);
     Collector<F> collector(batch);
@@ -252,9 +249,8 @@ StreamReport FamilyJobs<F>::stream(const Scheme& scheme, const Batch& batch,
   const PlannedStream<F> planned =
       plan_stream<F>(scheme, batch, options.levels, memory, runner, runner_at);
   const MemoryReuse reuse(backend_);
-  RangeCheckingSink checked(
-      sink, options.levels, options.precision,
-      first_overflow_level(scheme, batch, options.levels, options.precision));
+  RangeCheckingSink checked(sink, options.levels, options.precision,
+                            first_overflow_level(scheme, batch, options.levels, options.precision));
   return run_stream<F>(planned.plan, batch, options.levels, runner, checked);
 }
 
@@ -295,9 +291,9 @@ JobSummary FamilyJobs<F>::summarize(const Scheme& scheme, const Batch& batch,
       return chunk_runner<F>(backend_, scheme, batch, at, kernels(scheme, batch, at, 0, true),
                              limits(at));
     };
-    planned = plan_stream<F>(scheme, batch, options.levels,
-                             stream_memory(options, 0, chosen, backend_.on_device()), runner,
-                             runner_at);
+    planned =
+        plan_stream<F>(scheme, batch, options.levels,
+                       stream_memory(options, 0, chosen, backend_.on_device()), runner, runner_at);
   }
   const StreamPeak peak = planned ? planned->peak : StreamPeak{};
   JobSummary summary;
@@ -342,9 +338,8 @@ JobSummary FamilyJobs<F>::summarize(const Scheme& scheme, const Batch& batch,
                          0, summary);
       const typename F::Batch first =
           F::chunk_shape(cut, cut.chunks.front(), F::split_shape(cut, batch));
-      const typename F::Plan chunk =
-          F::plan(scheme, first, options.levels - split, precision, limits(options), choice,
-                  policy);
+      const typename F::Plan chunk = F::plan(scheme, first, options.levels - split, precision,
+                                             limits(options), choice, policy);
       summary.kernel = backend_.kernel_name(chunk);
       count_dispatches(chunk, split, summary);
     }

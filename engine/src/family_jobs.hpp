@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <memory>
 
-#include "refine_backend.hpp"
 #include "family/family.hpp"
 #include "process_memory.hpp"
+#include "refine_backend.hpp"
 #include "subdiv/stream.hpp"
 #include "subdiv/summary.hpp"
 #include "subdiv/types.hpp"

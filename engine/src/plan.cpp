@@ -87,9 +87,9 @@ MaskBlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, st
 
 // Cuts the making of `out` from `in` into dispatches of whole blocks, each as long as the
 // binding range and the group-count limit allow.
-void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
-                 const std::vector<std::uint32_t>& closed, const MaskStep& step,
-                 std::uint64_t point_bytes, const PlanLimits& limits) {
+void mask_dispatches(const MaskLevelPlan& in, MaskLevelPlan& out,
+                     const std::vector<std::uint32_t>& closed, const MaskStep& step,
+                     std::uint64_t point_bytes, const PlanLimits& limits) {
   const std::int64_t B = step.block;
   const auto per_binding = static_cast<std::int64_t>(points_per_binding(limits, point_bytes));
   const std::uint64_t max_blocks = std::uint64_t{limits.max_groups} * limits.local_size;
@@ -98,8 +98,8 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
   std::size_t c = 0;
   std::uint64_t q = 0;  // the next block to place: block q of curve c
   while (c < curves) {
-    MaskChunk chunk;
-    chunk.block_first = out.blocks[c] + static_cast<std::uint32_t>(q);
+    MaskDispatch dispatch;
+    dispatch.block_first = out.blocks[c] + static_cast<std::uint32_t>(q);
     const MaskBlockGeometry first = geometry(in, out, c, closed[c] != 0, step);
     const std::int64_t in_first = first.window(q), out_first = first.output(q);
     std::uint64_t blocks = 0;
@@ -132,19 +132,20 @@ void mask_chunks(const MaskLevelPlan& in, MaskLevelPlan& out,
     }
     if (blocks == 0)
       throw CapacityError("the device limits leave no room for one dispatch of this mask", 0);
-    chunk.block_count = static_cast<std::uint32_t>(blocks);
-    // The chunk's last block and its extents.
-    const std::uint64_t last = chunk.block_first + blocks - 1;
+    dispatch.block_count = static_cast<std::uint32_t>(blocks);
+    // The dispatch's last block and its extents.
+    const std::uint64_t last = dispatch.block_first + blocks - 1;
     const std::uint64_t c_last = curve_of_block(out.blocks, last);
     const MaskBlockGeometry g = geometry(in, out, c_last, closed[c_last] != 0, step);
     const std::uint64_t q_last = last - out.blocks[c_last];
-    chunk.in_first = static_cast<std::uint64_t>(in_first);
-    chunk.in_count = static_cast<std::uint64_t>(g.window(q_last) + step.load - in_first);
-    chunk.out_first = static_cast<std::uint64_t>(out_first);
-    chunk.out_count = static_cast<std::uint64_t>(g.output(q_last) + B - out_first);
-    chunk.first_curve = static_cast<std::uint32_t>(curve_of_block(out.blocks, chunk.block_first));
-    chunk.last_curve = static_cast<std::uint32_t>(c_last);
-    out.chunks.push_back(chunk);
+    dispatch.in_first = static_cast<std::uint64_t>(in_first);
+    dispatch.in_count = static_cast<std::uint64_t>(g.window(q_last) + step.load - in_first);
+    dispatch.out_first = static_cast<std::uint64_t>(out_first);
+    dispatch.out_count = static_cast<std::uint64_t>(g.output(q_last) + B - out_first);
+    dispatch.first_curve =
+        static_cast<std::uint32_t>(curve_of_block(out.blocks, dispatch.block_first));
+    dispatch.last_curve = static_cast<std::uint32_t>(c_last);
+    out.dispatches.push_back(dispatch);
   }
 }
 
@@ -197,8 +198,8 @@ PlanLimits PlanLimits::lowered(const Settings& settings) const {
 
 int min_mask_block(int dim) {
   // 16 outputs of 4 coordinates are 16 vec4s live in a lane until its stores, twice 2-D's 8:
-  // on llvmpipe the 4-D single level of degrees 2 and 3 ran 1.1x slower so (BENCHMARKS.md,
-  // entry 42; degrees 1 and 5 ran as fast).
+  // on llvmpipe the 4-D single level of degrees 2 and 3 ran 1.1x slower so (degrees 1
+  // and 5 ran as fast).
   return dim == 4 ? SUBDIV_MASK_BLOCK / 2 : SUBDIV_MASK_BLOCK;
 }
 
@@ -206,7 +207,7 @@ int one_level_block(int support, int dim, Precision precision) {
   // A mask of 7 to 10 taps reads 6 vec4s of 2-D points for the 8 vec4s of a block of 16, 8
   // for 12 in a block of 24: on llvmpipe the single level of those masks ran 2-7 % faster in
   // blocks of 24 (12 in 4-D). Shorter masks gained nothing; longer ones, whose windows keep
-  // more values live, and float64, twice the registers, ran slower (BENCHMARKS.md, entry 43).
+  // more values live, and float64, twice the registers, ran slower.
   const bool wide = support >= 7 && support <= 10 && (dim == 2 || dim == 4);
   const int block = min_mask_block(dim);
   return wide && precision == Precision::F32 ? block + block / 2 : block;
@@ -336,7 +337,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   const auto align = static_cast<std::uint64_t>(w.alignment);
   // Every curve's first block starts on a 64-byte line, and so does every block after it (every
   // block of the plan is whole lines, block * dim float32s a multiple of 16): lanes that began
-  // their stores mid-line made the fused steps 1.2x slower on llvmpipe (BENCHMARKS.md, entry 31).
+  // their stores mid-line made the fused steps 1.2x slower on llvmpipe.
   // `line` points are whole vec4s too, so windows stay aligned.
   const std::uint64_t line = std::lcm(align, 64 / std::gcd(point_bytes, std::uint64_t{64}));
   const MaskStep& one = plan.steps[0];
@@ -379,7 +380,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
       // first of them on a line (its early outputs or ghosts before the data). No room between
       // slots is left: the windows' reach past a curve's slot falls into its neighbours' (or the
       // slack at the buffer's ends), which only outputs outside the result read. Gaps between
-      // slots made a batch of 16-point curves 1.3x slower on llvmpipe (BENCHMARKS.md, entry 38).
+      // slots made a batch of 16-point curves 1.3x slower on llvmpipe.
       const bool written = level > 0;
       const auto ghosts_before = static_cast<std::uint64_t>(w.ghost_before);
       const auto ghosts_after = static_cast<std::uint64_t>(w.ghost_after);
@@ -425,7 +426,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     MaskLevelPlan& lp = plan.levels[level];
     if (!lp.stored) continue;
     const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
-    mask_chunks(plan.levels[lp.from], lp, plan.closed, step, point_bytes, limits);
+    mask_dispatches(plan.levels[lp.from], lp, plan.closed, step, point_bytes, limits);
     // The mask's bits, and where each block's window and outputs start (two uints; see
     // backend.cpp).
     bytes +=
@@ -587,7 +588,7 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
       throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
     const std::uint64_t parents = plan.group > 0 ? round_up(in.pieces, group) : in.pieces;
     for (std::uint64_t first = 0; first < parents; first += cap)
-      lp.chunks.push_back({first, std::min(cap, parents - first)});
+      lp.dispatches.push_back({first, std::min(cap, parents - first)});
   }
   return plan;
 }

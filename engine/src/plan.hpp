@@ -1,4 +1,4 @@
-// The plan of a job: every level's size and layout, and the dispatches ("chunks") that make
+// The plan of a job: every level's size and layout, and the dispatches that make
 // each level, cut so that no binding exceeds the storage-buffer range and no dispatch exceeds
 // the workgroup-count limit. It is computed from the scheme, the batch and the limits alone,
 // before anything is allocated; the Vulkan backend only carries it out.
@@ -16,8 +16,8 @@
 #include "subdiv/bytes.hpp"
 #include "subdiv/device.hpp"
 #include "subdiv/geometry.hpp"
-#include "subdiv/types.hpp"
 #include "subdiv/scheme.hpp"
+#include "subdiv/types.hpp"
 
 namespace subdiv {
 
@@ -97,10 +97,10 @@ int input_room_before(const MaskWindow& w, bool closed);
 int input_room_after(const MaskWindow& w, bool closed);
 
 // One dispatch of a mask level: a run of output blocks. Positions index the level buffers.
-struct MaskChunk {
+struct MaskDispatch {
   std::uint32_t block_first = 0, block_count = 0;
   std::uint32_t first_curve = 0, last_curve = 0;  // the curves its blocks belong to
-  std::uint64_t in_first = 0, in_count = 0;       // input positions the chunk reads
+  std::uint64_t in_first = 0, in_count = 0;       // input positions the dispatch reads
   std::uint64_t out_first = 0, out_count = 0;     // output positions it writes
 };
 
@@ -118,7 +118,7 @@ struct MaskLevelPlan {
   int step = 0;   // MaskPlan::steps[step] makes it
   std::vector<std::int32_t> block_base;  // per curve, m0 of its block 0 (-G closed)
   std::vector<std::uint32_t> blocks;     // curve c's output blocks: blocks[c] .. blocks[c+1]-1
-  std::vector<MaskChunk> chunks;
+  std::vector<MaskDispatch> dispatches;
 
   std::uint32_t count(std::size_t c) const { return offsets[c + 1] - offsets[c]; }
 };
@@ -177,7 +177,7 @@ int mask_fusion_levels(const MaskScheme& scheme, int dim, const KernelPolicy& po
 // Throws InputError for an open curve of the batch too short to be refined `levels` times.
 void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int levels);
 
-struct IfsChunk {
+struct IfsDispatch {
   std::uint64_t parent_first = 0, parent_count = 0;
 };
 
@@ -193,11 +193,11 @@ struct IfsLevelPlan {
   // What one group of parents (IfsPlan::group of them, or one) writes into the level, in
   // scalars, and how far apart the groups' outputs lie in the level buffer: packed, except in
   // the last level, whose groups start on 64-byte lines, read back packed (llvmpipe stored an
-  // indexed mesh 1.2-1.3x faster so, and Sierpinski 1.08x: BENCHMARKS.md, entries 29 and 30).
+  // indexed mesh 1.2-1.3x faster so, and Sierpinski 1.08x).
   // Level 0 counts groups of its own pieces; ifs_level.comp (IfsPlan::group = 0) packs them.
   std::uint64_t group_scalars = 0, group_stride = 0;
-  std::uint64_t device_scalars = 0;  // what the level buffer holds
-  std::vector<IfsChunk> chunks;      // parents of the previous level, in whole groups
+  std::uint64_t device_scalars = 0;     // what the level buffer holds
+  std::vector<IfsDispatch> dispatches;  // parents of the previous level, in whole groups
 };
 
 struct IfsPlan {

@@ -35,7 +35,7 @@ class RefineBackend {
  public:
   virtual ~RefineBackend() = default;
 
-  virtual bool on_device() const = 0;  // false: the CPU reference, which compiles nothing
+  virtual bool on_device() const = 0;            // false: the CPU reference, which compiles nothing
   virtual const DeviceInfo* device() const = 0;  // the Vulkan device, or none
   virtual std::string device_name() const = 0;
   // What creating the backend added to the process's resident memory (the Vulkan driver).

@@ -192,6 +192,8 @@ CurveResult Refiner::refine(const MaskScheme& scheme, const CurveBatch& curves,
 
 PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
                             const RefineOptions& options) {
+  if (options.indexed)
+    throw InputError("indexed: an indexed mesh comes from Refiner::refine_indexed");
   impl_->begin_job();
   return impl_->refine(scheme, pieces, options);
 }

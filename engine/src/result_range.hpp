@@ -9,9 +9,9 @@
 #include <string>
 
 #include "subdiv/geometry.hpp"
+#include "subdiv/scheme.hpp"
 #include "subdiv/stream.hpp"
 #include "subdiv/types.hpp"
-#include "subdiv/scheme.hpp"
 
 namespace subdiv {
 

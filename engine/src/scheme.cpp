@@ -16,7 +16,6 @@
 
 namespace subdiv {
 
-
 std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels) {
   for (int l = 0; l < levels && n > 0; ++l) {
     if (n >= kMaxRefinedSize / 2) return kMaxRefinedSize;
@@ -25,7 +24,6 @@ std::uint64_t refined_size(std::uint64_t n, bool closed, int support, int levels
   }
   return n;
 }
-
 
 namespace {
 

@@ -13,9 +13,7 @@ namespace {
 
 const char* variable(const char* name) { return std::getenv(name); }
 
-bool equals(const char* value, const char* text) {
-  return value && std::string(value) == text;
-}
+bool equals(const char* value, const char* text) { return value && std::string(value) == text; }
 
 // A 0/1 switch: "0" and "1" force it off and on; unset or anything else leaves the default.
 std::optional<bool> switch_value(const char* name) {
@@ -76,7 +74,8 @@ Settings Settings::from_environment() {
   else if (const char* home = variable("HOME"); home && *home)
     s.cache_dir = std::string(home) + "/.cache/subdiv";
 
-  s.mesa_cache_disabled = mesa_true("MESA_SHADER_CACHE_DISABLE") || mesa_true("MESA_GLSL_CACHE_DISABLE");
+  s.mesa_cache_disabled =
+      mesa_true("MESA_SHADER_CACHE_DISABLE") || mesa_true("MESA_GLSL_CACHE_DISABLE");
   for (const char* name : {"MESA_SHADER_CACHE_DIR", "MESA_GLSL_CACHE_DIR", "XDG_CACHE_HOME"})
     if (const char* base = variable(name)) {
       s.mesa_cache_variable = name;

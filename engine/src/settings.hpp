@@ -25,11 +25,11 @@ struct Settings {
 
   // Kernel choices forced, for comparisons and for tests that cover every variant (unset: the
   // backend's policy decides).
-  std::optional<bool> words64;             // SUBDIV_WORDS64=0|1
-  std::optional<bool> texel_input;         // SUBDIV_TEXEL_INPUT=0 turns texel reads off
-  std::optional<bool> fuse_masks;          // SUBDIV_FUSE_MASKS=0|1
-  std::optional<bool> fuse_ifs;            // SUBDIV_FUSE_IFS=0|1
-  std::optional<int> fuse_levels;          // SUBDIV_FUSE_LEVELS=n: at most n mask levels fused
+  std::optional<bool> words64;               // SUBDIV_WORDS64=0|1
+  std::optional<bool> texel_input;           // SUBDIV_TEXEL_INPUT=0 turns texel reads off
+  std::optional<bool> fuse_masks;            // SUBDIV_FUSE_MASKS=0|1
+  std::optional<bool> fuse_ifs;              // SUBDIV_FUSE_IFS=0|1
+  std::optional<int> fuse_levels;            // SUBDIV_FUSE_LEVELS=n: at most n mask levels fused
   std::optional<std::uint64_t> unroll_from;  // SUBDIV_UNROLL_FROM: outputs for the unrolled mask
   // SUBDIV_TUNE: 0 ignores wisdom (the built-in defaults); 1 measures it on first use where
   // none is kept for the device; unset: wisdom where kept, else the defaults.

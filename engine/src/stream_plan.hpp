@@ -80,5 +80,4 @@ inline constexpr std::uint64_t kSaturated = kMaxRefinedSize;
 PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
                                   std::uint64_t chunk_pieces);
 
-
 }  // namespace subdiv

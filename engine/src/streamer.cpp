@@ -118,8 +118,7 @@ Attempt<F> attempt_levels(const typename F::Scheme& scheme, const typename F::Ba
                           int levels, const StreamMemory& memory, const ChunkRunner<F>& runner) {
   StreamMemory capped = memory;  // the cap counts points; a family's chunks count its units
   capped.max_chunk_points = F::chunk_cap(memory.max_chunk_points, input);
-  const std::uint64_t total =
-      saturating_u64(F::outputs(scheme, input, levels), kMaxEstimate);
+  const std::uint64_t total = saturating_u64(F::outputs(scheme, input, levels), kMaxEstimate);
   std::uint64_t units = std::max<std::uint64_t>(
       F::kSmallestChunk,
       first_guess(capped, memory.held + F::input_bytes(input), F::unit_scalars(input), total));
@@ -242,11 +241,11 @@ StreamReport run_stream(const typename F::StreamPlan& plan, const typename F::Ba
 }
 
 // One line a family.
-#define SUBDIV_STREAMER(F)                                                                      \
-  template PlannedStream<F> plan_stream<F>(const F::Scheme&, const F::Batch&, int,             \
-                                           const StreamMemory&, const ChunkRunner<F>&,         \
-                                           const RunnerAt<F>&);                                \
-  template StreamReport run_stream<F>(const F::StreamPlan&, const F::Batch&, int,              \
+#define SUBDIV_STREAMER(F)                                                             \
+  template PlannedStream<F> plan_stream<F>(const F::Scheme&, const F::Batch&, int,     \
+                                           const StreamMemory&, const ChunkRunner<F>&, \
+                                           const RunnerAt<F>&);                        \
+  template StreamReport run_stream<F>(const F::StreamPlan&, const F::Batch&, int,      \
                                       const ChunkRunner<F>&, ResultSink&);
 SUBDIV_STREAMER(Curves)
 SUBDIV_STREAMER(Pieces)

@@ -77,6 +77,8 @@ int run_bench(const BenchCommand& command, std::FILE* out) {
   const BenchClock::time_point start = BenchClock::now();
   const HostProcessor processor = describe_host_processor();
   print_title(out, command, device, processor);
+  // The variants every case runs, and whether wisdom chose them (subdiv tune).
+  std::fprintf(out, "kernels: %s\n", refiner.kernel_policy().c_str());
 
   const Ceilings ceilings = measure_ceilings(refiner, command.quick, command.runs);
   print_ceilings(out, command, ceilings);

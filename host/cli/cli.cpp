@@ -245,6 +245,14 @@ int run_cli(int argc, char** argv) {
                    "seeded sample), full or sample")
       ->check(CLI::IsMember({"auto", "full", "sample"}));
 
+  TuneCommand tune;
+  CLI::App* tune_app = app.add_subcommand(
+      "tune",
+      "measure which kernel variants are fastest on this device and keep them as wisdom, which "
+      "later runs on the same device, driver and processor take (SUBDIV_TUNE=0 ignores it)");
+  tune_app->add_option("--device", tune.device,
+                       "device index or name substring (default: as for refine)");
+
   std::string help_topic;
   CLI::App* help_app = app.add_subcommand(
       "help",
@@ -262,7 +270,7 @@ int run_cli(int argc, char** argv) {
   // Once, before any Vulkan instance, in place of the driver's own lines.
   const bool vulkan = (refine_app->parsed() && refine_backend != "cpu") || check_app->parsed() ||
                       (demo_app->parsed() && demo_backend != "cpu") || bench_app->parsed() ||
-                      devices_app->parsed();
+                      devices_app->parsed() || tune_app->parsed();
   if (const std::string notice = vulkan ? driver_cache_notice() : ""; !notice.empty())
     std::fprintf(stderr, "subdiv: warning: %s\n", one_line(notice).c_str());
 
@@ -283,6 +291,7 @@ int run_cli(int argc, char** argv) {
       return run_demo(demo, argc > 0 ? argv[0] : nullptr, stdout);
     }
     if (bench_app->parsed()) return run_bench(bench, stdout);
+    if (tune_app->parsed()) return run_tune(tune, stdout);
     return run_devices(stdout);
   } catch (const Error& e) {
     return report(in_cli_words(e.what()), exit_code_for(e.kind()));

@@ -27,7 +27,7 @@ const char* precision_name(Precision precision);
 // or an error during the refiner's jobs: a validated run only succeeds when it is clean.
 void check_validation(const Refiner& refiner);
 // The chunk size streamed jobs get by default: 2^20 output points on CPU devices (lavapipe)
-// and the CPU reference, where chunks that stay in cache stream fastest (BENCHMARKS.md), and
+// and the CPU reference, where chunks that stay in cache stream fastest, and
 // 2^26 on GPUs, where a chunk must be large to amortise its submit.
 std::uint64_t default_chunk_points(const Refiner& refiner);
 // "llvmpipe (LLVM 15.0.6, 256 bits) [cpu]" or "the CPU reference (double precision)".
@@ -83,5 +83,12 @@ struct BenchCommand {
 // Measures the ceilings, then every selected case; prints one table to `out`. Returns 1 when a
 // case failed its check against the CPU reference, 3 when one hit a device error.
 int run_bench(const BenchCommand& command, std::FILE* out);
+
+struct TuneCommand {
+  std::string device;  // --device
+};
+// Measures the kernel variants the device offers and keeps the fastest as wisdom beside the
+// pipeline cache (subdiv/tune.hpp); prints what it measured.
+int run_tune(const TuneCommand& command, std::FILE* out);
 
 }  // namespace subdiv::host

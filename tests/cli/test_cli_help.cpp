@@ -42,7 +42,8 @@ TEST(Usage, TyposNameTheCommandOrOptionMeant) {
       {{"chek", "s.json"}, "unknown command 'chek'; did you mean 'check'?"},
       {{"ref", "s.json", "-o", "x.csv"}, "unknown command 'ref'; did you mean 'refine'?"},
       {{"frobnicate"},
-       "unknown command 'frobnicate'; expected refine, check, devices, demo, bench or help (see "
+       "unknown command 'frobnicate'; expected refine, check, devices, demo, bench, tune or help "
+       "(see "
        "subdiv --help)"},
       {{"refine", "s.json", "-o", "x.csv", "--levl", "3"},
        "unknown option '--levl' for subdiv refine; did you mean '--levels'?"},
@@ -57,8 +58,8 @@ TEST(Usage, TyposNameTheCommandOrOptionMeant) {
       {{"help", "refin"}, "unknown help topic 'refin'; did you mean 'refine'?"},
       {{"help", "specs"}, "unknown help topic 'specs'; did you mean 'spec'?"},
       {{"help", "frobnicate"},
-       "unknown help topic 'frobnicate'; expected refine, check, devices, demo, bench, help or "
-       "spec"}};
+       "unknown help topic 'frobnicate'; expected refine, check, devices, demo, bench, tune, help "
+       "or spec"}};
   for (const Typo& typo : typos) {
     const CliResult r = run_cli(typo.args);
     EXPECT_EQ(r.exit_code, 2) << typo.message;
@@ -77,7 +78,8 @@ TEST(Usage, HelpCommandGivesEachCommandsHelpAndTheSpecFormat) {
   EXPECT_EQ(all.exit_code, 0);
   EXPECT_EQ(all.out, run_cli({"--help"}).out);
   EXPECT_TRUE(HasSubstr(all.out, "The spec format: subdiv help spec."));
-  for (const std::string command : {"refine", "check", "devices", "demo", "bench", "help"}) {
+  for (const std::string command :
+       {"refine", "check", "devices", "demo", "bench", "tune", "help"}) {
     const CliResult r = run_cli({"help", command});
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_EQ(r.err, "");

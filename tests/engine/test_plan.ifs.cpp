@@ -31,7 +31,7 @@ TEST(IfsPlan, FusedPairsOfLevelsCountFromTheLast) {
       const bool second = (levels - l) % 2 == 0 && l >= 2;
       EXPECT_EQ(plan.levels[l].stored, (levels - l) % 2 == 0 || l == levels) << levels << ", " << l;
       EXPECT_EQ(plan.levels[l].from, second ? l - 2 : l - 1) << levels << ", " << l;
-      EXPECT_EQ(plan.levels[l].chunks.empty(), !plan.levels[l].stored);
+      EXPECT_EQ(plan.levels[l].dispatches.empty(), !plan.levels[l].stored);
     }
     EXPECT_EQ(plan.levels.back().pieces, static_cast<std::uint64_t>(std::pow(3, levels)));
   }
@@ -109,7 +109,7 @@ TEST(IfsPlan, GroupsAndChunks) {
   }
   for (std::size_t l = 1; l < plan.levels.size(); ++l) {
     std::uint64_t next = 0;
-    for (const IfsChunk& c : plan.levels[l].chunks) {
+    for (const IfsDispatch& c : plan.levels[l].dispatches) {
       EXPECT_EQ(c.parent_first, next);
       EXPECT_EQ(c.parent_count % 2, 0u);
       EXPECT_LE(c.parent_count * 3 * 3 * 2 * 4 + limits.binding_alignment,

@@ -42,7 +42,7 @@ void expect_chunks_cover(const MaskPlan& plan, const PlanLimits& limits) {
     std::uint64_t next = 0;
     std::size_t curve = 0, misplaced = 0, overlapping = 0;
     std::int64_t written_end = 0;  // blocks, in order, never write over one another
-    for (const MaskChunk& c : lp.chunks) {
+    for (const MaskDispatch& c : lp.dispatches) {
       EXPECT_EQ(c.block_first, next) << "level " << l;
       next += c.block_count;
       EXPECT_LE(c.in_count * point_bytes + limits.binding_alignment, limits.max_binding_bytes);
@@ -202,7 +202,7 @@ TEST(MaskPlan, SizesFollowTheConventions) {
   EXPECT_EQ(input_room_before(w, true), w.ghost_before);
   EXPECT_EQ(input_room_after(w, true), w.ghost_after);
   expect_chunks_cover(plan, PlanLimits{});
-  EXPECT_EQ(plan.levels[1].chunks.size(), 1u);  // everything in one dispatch when it fits
+  EXPECT_EQ(plan.levels[1].dispatches.size(), 1u);  // everything in one dispatch when it fits
   // No level but the input.
   expect_chunks_cover(plan_mask(MaskScheme::bspline(3), batch, 0, Precision::F32, PlanLimits{}),
                       PlanLimits{});
@@ -221,7 +221,7 @@ TEST(MaskPlan, LongCurvesAndBatchesAreCutWithinTheLimits) {
           plan_mask(MaskScheme::bspline(degree), batch, 4, Precision::F32, limits);
       SCOPED_TRACE("degree " + std::to_string(degree) + ", dim " + std::to_string(dim));
       expect_chunks_cover(plan, limits);
-      EXPECT_GT(plan.levels[4].chunks.size(), 10u);
+      EXPECT_GT(plan.levels[4].dispatches.size(), 10u);
     }
   }
 }

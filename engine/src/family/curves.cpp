@@ -41,7 +41,6 @@ std::uint64_t outputs_over_levels(const MaskScheme& scheme, const CurveBatch& cu
   return saturating_u64(total);
 }
 
-
 // The split level's sizes and flags, no coordinates: what chunk_batch plans from.
 CurveBatch split_sizes(const CurveStreamPlan& plan, const CurveBatch& input) {
   CurveBatch split;
@@ -111,9 +110,9 @@ double Curves::outputs(const Scheme& scheme, const Batch& batch, int levels) {
 
 std::uint64_t Curves::input_bytes(const Batch& batch) { return batch_bytes(batch); }
 
-Curves::Plan Curves::plan(const Scheme& scheme, const Batch& batch, int levels,
-                          Precision precision, const PlanLimits& limits,
-                          const KernelChoice& choice, const KernelPolicy& policy) {
+Curves::Plan Curves::plan(const Scheme& scheme, const Batch& batch, int levels, Precision precision,
+                          const PlanLimits& limits, const KernelChoice& choice,
+                          const KernelPolicy& policy) {
   MaskPlan plan = plan_mask(scheme, batch, levels, precision, limits, choice.fuse, policy);
   if (choice.unroll) plan.unrolled = *choice.unroll;
   return plan;
@@ -121,7 +120,7 @@ Curves::Plan Curves::plan(const Scheme& scheme, const Batch& batch, int levels,
 
 JobSummary::Level Curves::summary_level(const Plan& plan, std::size_t l) {
   const MaskLevelPlan& lp = plan.levels[l];
-  return {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.chunks.size(), 1,
+  return {lp.points, 0, lp.device_points * plan.dim * plan.scalar_bytes, lp.dispatches.size(), 1,
           !lp.stored};
 }
 
@@ -158,7 +157,7 @@ Curves::Batch Curves::chunk_input(const StreamPlan&, const Chunk& chunk, const B
 }
 
 std::uint64_t Curves::chunk_host_bytes(const StreamPlan&, const Chunk& chunk, const Batch& shape,
-                                        int levels) {
+                                       int levels) {
   const auto dim = static_cast<std::uint64_t>(shape.dim);
   const std::uint64_t per_curve = sizeof(std::size_t) + 1;
   // The chunk's plan on the host: per level and curve its offsets, start, block base and
@@ -208,11 +207,11 @@ Curves::KernelTraits Curves::kernel_traits(const Scheme& scheme, const Batch& ba
                                            const RefineOptions& options,
                                            const KernelPolicy& policy) {
   KernelTraits traits;
-  traits.unroll = unroll_mask_kernel(
-      scheme.support(), outputs_over_levels(scheme, batch, options.levels), policy);
+  traits.unroll = unroll_mask_kernel(scheme.support(),
+                                     outputs_over_levels(scheme, batch, options.levels), policy);
   // Blocks of 24 outputs in 2-D compile dearest of the one-level kernels (docs/memory.md).
-  const bool wide = batch.dim == 2 &&
-                    one_level_block(scheme.support(), 2, options.precision) > min_mask_block(2);
+  const bool wide =
+      batch.dim == 2 && one_level_block(scheme.support(), 2, options.precision) > min_mask_block(2);
   if (wide) traits.unrolled = KernelClass::MaskWide;
   return traits;
 }

@@ -9,7 +9,8 @@
 // - the streamer (streamer.hpp): chunk sizes within a memory limit, the split level, the
 //   chunks run in turn while a writer thread delivers the previous one;
 // - the refiner (refiner.cpp): checks, the whole-or-streamed decision, summaries;
-// - the backends (refine_backend.hpp): the CPU reference and the Vulkan backend run a family's plans.
+// - the backends (refine_backend.hpp): the CPU reference and the Vulkan backend run a family's
+// plans.
 //
 // A family type F provides (family/curves.hpp and family/pieces.hpp are the two today):
 //   types     Scheme, Batch, Plan (the device plan), StreamPlan and Chunk (its cut), Result

@@ -66,21 +66,21 @@ std::uint64_t Pieces::chunk_cap(std::uint64_t max_points, const Batch& batch) {
   return std::max<std::uint64_t>(1, max_points / static_cast<std::uint64_t>(batch.tuple_size));
 }
 
-Pieces::Plan Pieces::plan(const Scheme& scheme, const Batch& batch, int levels,
-                          Precision precision, const PlanLimits& limits,
-                          const KernelChoice& choice, const KernelPolicy& policy) {
+Pieces::Plan Pieces::plan(const Scheme& scheme, const Batch& batch, int levels, Precision precision,
+                          const PlanLimits& limits, const KernelChoice& choice,
+                          const KernelPolicy& policy) {
   // Pairs of levels fuse where the two-level scheme fits the unrolled kernel (never when every
   // level is returned: each must exist).
   std::optional<IfsScheme> two;
   if (choice.fuse && !choice.all_levels && levels >= 2) two = fusable_two_levels(scheme, policy);
-  return plan_ifs(scheme, batch, levels, precision, limits, choice.indexed,
-                  two ? &*two : nullptr, choice.unroll.value_or(true));
+  return plan_ifs(scheme, batch, levels, precision, limits, choice.indexed, two ? &*two : nullptr,
+                  choice.unroll.value_or(true));
 }
 
 JobSummary::Level Pieces::summary_level(const Plan& plan, std::size_t l) {
   const IfsLevelPlan& lp = plan.levels[l];
-  return {points(plan, l), lp.pieces, lp.stored ? lp.device_scalars * plan.scalar_bytes : 0,
-          lp.chunks.size(), 1, !lp.stored};
+  return {points(plan, l),      lp.pieces, lp.stored ? lp.device_scalars * plan.scalar_bytes : 0,
+          lp.dispatches.size(), 1,         !lp.stored};
 }
 
 JobSummary::Level Pieces::stream_level(const Scheme& scheme, const Batch& batch, int l,
@@ -88,8 +88,8 @@ JobSummary::Level Pieces::stream_level(const Scheme& scheme, const Batch& batch,
   std::uint64_t pieces = batch.piece_count();
   for (int i = 0; i < l; ++i) pieces *= static_cast<std::uint64_t>(scheme.map_count());
   const auto r = static_cast<std::uint64_t>(batch.tuple_size);
-  return {pieces * r, pieces, pieces * r * static_cast<std::uint64_t>(batch.dim) * scalar_bytes,
-          0, 1};
+  return {pieces * r, pieces, pieces * r * static_cast<std::uint64_t>(batch.dim) * scalar_bytes, 0,
+          1};
 }
 
 Pieces::StreamPlan Pieces::cut(const Scheme& scheme, const Batch& batch, int levels,
@@ -132,8 +132,7 @@ std::uint64_t Pieces::chunk_host_bytes(const StreamPlan& plan, const Chunk& chun
   return chunk.count * piece_bytes(shape) + 2 * chunk.count * subtree(plan) * piece_bytes(shape);
 }
 
-std::uint64_t Pieces::chunk_points(const StreamPlan& plan, const Chunk& chunk,
-                                   const Batch& input) {
+std::uint64_t Pieces::chunk_points(const StreamPlan& plan, const Chunk& chunk, const Batch& input) {
   return chunk.count * subtree(plan) * static_cast<std::uint64_t>(input.tuple_size);
 }
 

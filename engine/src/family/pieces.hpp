@@ -61,7 +61,9 @@ struct Pieces {
                                         std::uint64_t scalar_bytes);
 
   // Which jobs may stream: not every level, nor an indexed mesh (held whole).
-  static bool streamable(const RefineOptions& options) { return !options.all_levels && !options.indexed; }
+  static bool streamable(const RefineOptions& options) {
+    return !options.all_levels && !options.indexed;
+  }
   // Streaming (stream_plan.hpp): chunks of at most `chunk_pieces` output pieces.
   static StreamPlan cut(const Scheme& scheme, const Batch& batch, int levels,
                         std::uint64_t chunk_pieces, int group);
@@ -79,8 +81,7 @@ struct Pieces {
                                         const Batch& shape, int levels);
   // Chunks of as many pieces cost the same: measured once (all chunks but the last are alike).
   static bool same_cost(const Chunk& a, const Chunk& b) { return a.count == b.count; }
-  static std::uint64_t chunk_points(const StreamPlan& plan, const Chunk& chunk,
-                                    const Batch& input);
+  static std::uint64_t chunk_points(const StreamPlan& plan, const Chunk& chunk, const Batch& input);
   static ResultLayout layout(const StreamPlan& plan, const Batch& input);
   // Hands a chunk's pieces to the sink: its subtrees are the next run of the output.
   static void deliver(const Chunk& chunk, const Batch& result, ResultSink& sink);

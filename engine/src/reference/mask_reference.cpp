@@ -6,10 +6,9 @@
 #include <utility>
 #include <vector>
 
+#include "reference/levels.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/reference.hpp"
-
-#include "reference/levels.hpp"
 
 namespace subdiv::reference {
 

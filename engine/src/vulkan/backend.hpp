@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
-#include "refine_backend.hpp"
 #include "plan.hpp"
 #include "process_memory.hpp"
+#include "refine_backend.hpp"
 #include "subdiv/types.hpp"
 #include "vulkan/buffers.hpp"
 #include "vulkan/context.hpp"
@@ -19,7 +19,6 @@
 
 namespace subdiv::vk {
 class VulkanBackend;
-
 
 // A job set up on the device: its buffers hold the input, its command buffer every level.
 class DeviceJob : public PreparedRun {
@@ -43,6 +42,14 @@ class DeviceJob : public PreparedRun {
   // The bytes of its buffers (staging twins included).
   std::uint64_t device_bytes() const override;
 
+  // A level read back: its buffer and its layout.
+  struct Output {
+    std::size_t buffer = 0;
+    const MaskLevelPlan* curves = nullptr;  // the level's layouts (mask jobs)
+    // IFS jobs: the level's scalars, in runs of `run` every `stride` (IfsLevelPlan::group_*).
+    std::uint64_t scalars = 0, run = 0, stride = 0;
+  };
+
  private:
   friend class VulkanBackend;
   // A ceiling shader's job (ceilings.hpp): buffers and a recording of its own, no plan.
@@ -51,12 +58,6 @@ class DeviceJob : public PreparedRun {
   DeviceJob(const Context& context, const PlanLimits& limits, MemoryPool* pool)
       : buffers_(context, limits.max_allocation, pool) {}
 
-  struct Output {
-    std::size_t buffer = 0;
-    const MaskLevelPlan* curves = nullptr;  // the level's layouts (mask jobs)
-    // IFS jobs: the level's scalars, in runs of `run` every `stride` (IfsLevelPlan::group_*).
-    std::uint64_t scalars = 0, run = 0, stride = 0;
-  };
   void load_curves_into(const Output& o, CurveBatch& batch) const;
   void load_pieces_into(const Output& o, PieceBatch& batch) const;
 
@@ -95,8 +96,7 @@ class VulkanBackend : public RefineBackend {
   std::unique_ptr<PreparedRun> prepare(const MaskScheme& scheme,
                                        std::shared_ptr<const MaskPlan> plan,
                                        const CurveBatch& input, bool all_levels) override;
-  std::unique_ptr<PreparedRun> prepare(const IfsScheme& scheme,
-                                       std::shared_ptr<const IfsPlan> plan,
+  std::unique_ptr<PreparedRun> prepare(const IfsScheme& scheme, std::shared_ptr<const IfsPlan> plan,
                                        const PieceBatch& input, bool all_levels) override;
   void reuse_memory(bool on) override {
     reuse_ = on;
@@ -105,6 +105,8 @@ class VulkanBackend : public RefineBackend {
 
   const Context& context() const { return context_; }
   const DeviceInfo& info() const { return context_.info(); }
+  // A job made by a family's recipe (vulkan/job_recipe.hpp), its steps in order.
+  std::unique_ptr<DeviceJob> build(class JobRecipe& recipe);
   ValidationReport validation_report() const { return context_.validation_report(); }
   // While on, jobs take their memory from a pool and give it back when they end, so that the
   // chunks of a stream reuse it; turning it off frees what the pool keeps.

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "subdiv/device.hpp"
 #include "settings.hpp"
+#include "subdiv/device.hpp"
 #include "subdiv/types.hpp"
 #include "vulkan/handles.hpp"
 

@@ -57,8 +57,7 @@ DeviceSelector& DeviceSelector::require_float64(bool required) {
 
 DeviceSelection DeviceSelector::choose(const std::vector<DeviceInfo>& devices) const {
   std::string wanted = wanted_;
-  if (wanted.empty())
-    wanted = device_from_environment();
+  if (wanted.empty()) wanted = device_from_environment();
 
   DeviceSelection selection;
   std::vector<DeviceInfo> candidates;

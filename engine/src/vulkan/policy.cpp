@@ -17,8 +17,8 @@ KernelPolicy device_policy(const DeviceInfo& device, const Settings& settings,
   const bool words64 = wisdom ? wisdom->words64 : cpu;
   const bool texels = wisdom ? wisdom->texel_input : true;
   policy.words64 = device.int64 && settings.words64.value_or(words64);
-  policy.texel_input = policy.words64 && device.texel_input && texels &&
-                       settings.texel_input != false;
+  policy.texel_input =
+      policy.words64 && device.texel_input && texels && settings.texel_input != false;
   policy.fuse_masks_from = cpu ? kFuseMasksFrom : 0;
   policy.fuse_ifs_from = cpu ? kFuseIfsFrom : 0;
   return policy;

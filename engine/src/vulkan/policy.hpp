@@ -2,9 +2,9 @@
 #pragma once
 
 #include "kernel_policy.hpp"
-#include "vulkan/wisdom.hpp"
 #include "settings.hpp"
 #include "subdiv/device.hpp"
+#include "vulkan/wisdom.hpp"
 
 namespace subdiv::vk {
 
