@@ -28,7 +28,9 @@ double max_difference(const std::vector<double>& a, const std::vector<double>& b
 }
 
 const std::vector<double>& coords_of(const JobResult& result, std::size_t level) {
-  return result.curves.empty() ? result.pieces[level].coords : result.curves[level].coords;
+  return std::visit(
+      [&](const auto& levels) -> const std::vector<double>& { return levels[level].coords; },
+      result.levels);
 }
 
 }  // namespace

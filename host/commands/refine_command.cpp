@@ -1,5 +1,7 @@
 // subdiv refine: one spec, refined, written to one file (or stdout).
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include "cli/progress.hpp"
 #include "commands/commands.hpp"
@@ -61,22 +63,40 @@ std::string describe_backend(const Refiner& refiner) {
 
 namespace {
 
+// What a plan counts, per family: the inputs, and each level's two count columns.
+struct PlanColumns {
+  std::size_t inputs = 0;
+  const char* input_word = "";
+  const char* first = "";
+  const char* second = "";
+};
+PlanColumns plan_columns(const CurveJob& curves) {
+  return {curves.batch.curve_count(), "curve(s)", "points", ""};
+}
+PlanColumns plan_columns(const PieceJob& pieces) {
+  return {pieces.batch.piece_count(), "root piece(s)", "pieces", "vertices"};
+}
+std::pair<std::string, std::string> level_counts(const CurveJob&, const JobSummary::Level& level) {
+  return {std::to_string(level.points), ""};
+}
+std::pair<std::string, std::string> level_counts(const PieceJob&, const JobSummary::Level& level) {
+  return {std::to_string(level.pieces), std::to_string(level.points)};
+}
+
 // The plan of a job, as --dry-run prints it.
 void print_plan(std::FILE* out, Refiner& refiner, const Job& job, const RefineOptions& options,
                 Format format, const EngineSettings& engine, const std::string& output) {
-  const bool curves = job.family == Family::Curves;
+  const PlanColumns columns = job.visit([](const auto& f) { return plan_columns(f); });
   const JobSummary summary = summarize_job(refiner, job, options);
   std::fprintf(out, "plan for %s: %s, %d level(s), %zu %s of dimension %d, %s on %s\n",
-               job.label.c_str(), job.scheme_name().c_str(), job.levels,
-               curves ? job.curves.curve_count() : job.pieces.piece_count(),
-               curves ? "curve(s)" : "root piece(s)", job.dim(), precision_name(engine.precision),
+               job.label.c_str(), job.scheme_name().c_str(), job.levels, columns.inputs,
+               columns.input_word, job.dim(), precision_name(engine.precision),
                summary.device.c_str());
-  std::fprintf(out, "%5s  %14s  %14s  %14s  %10s  %8s\n", "level", curves ? "points" : "pieces",
-               curves ? "" : "vertices", "bytes", "dispatches", "chunks");
+  std::fprintf(out, "%5s  %14s  %14s  %14s  %10s  %8s\n", "level", columns.first, columns.second,
+               "bytes", "dispatches", "chunks");
   for (std::size_t l = 0; l < summary.levels.size(); ++l) {
     const JobSummary::Level& level = summary.levels[l];
-    const std::string first = std::to_string(curves ? level.points : level.pieces);
-    const std::string second = curves ? "" : std::to_string(level.points);
+    const auto [first, second] = job.visit([&](const auto& f) { return level_counts(f, level); });
     std::fprintf(
         out, "%5zu  %14s  %14s  %14s  %10llu  %8llu%s\n", l, first.c_str(), second.c_str(),
         format_bytes(static_cast<double>(level.bytes)).c_str(),
@@ -135,14 +155,14 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
     throw InputError(std::string("--all-levels: only CSV output holds every level, not ") +
                      format_name(format));
   if (command.indexed) {
-    if (job.family != Family::Pieces)
+    if (!job.visit([](const auto& f) { return f.kIndexedMesh; }))
       throw InputError("--indexed: an indexed mesh is for fractals and Bezier pieces, not curves");
     if (format != Format::Ply)
       throw InputError(std::string("--indexed: writes PLY meshes only, not ") +
                        format_name(format));
   }
   // Before anything runs: no output may replace an input, and float32 takes only what it holds.
-  check_not_an_input(output_paths(command.output, format, job.family), job.inputs);
+  check_not_an_input(output_paths(command.output, format, job), job.inputs);
   const EngineSettings& engine = command.engine;
   if (engine.precision == Precision::F32) check_float32_inputs(job);
   const MemoryLimit limit = resolve_memory_limit(engine.memory_limit);
@@ -174,7 +194,7 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   }
   // Before the run, so that a bad path fails early; every file of the output is a temporary
   // one until the whole output is written.
-  OutputFiles output(command.output, format, job.family);
+  OutputFiles output(command.output, format, job);
   Refiner refiner = make_refiner(engine);
   options.max_chunk_points = command.chunk_points.value_or(default_chunk_points(refiner));
   NumberSettings numbers;
@@ -193,7 +213,8 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   } else if (command.indexed) {
     IndexedPieces mesh = indexed_job(refiner, job, options);
     if (round) round_to_float32(mesh.coords);
-    write_ply_indexed(output.stream(0), mesh, numbers.precision, output.label(0), job.piece);
+    write_ply_indexed(output.stream(0), mesh, numbers.precision, output.label(0),
+                      job.as<PieceJob>().piece);
   } else {
     JobResult result = run_job(refiner, job, options);
     if (round) round_to_float32(result);

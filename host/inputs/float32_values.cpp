@@ -24,19 +24,24 @@ std::string number(double x) {
   return buffer;
 }
 
-// The spec's words for coordinate k of point j of curve c.
-std::string curve_field(const Job& job, std::size_t c, std::size_t j, std::size_t k) {
+// The spec's words for coordinate k of the input point at `point`, per family.
+std::string input_field(const Job&, const CurveJob& curves, std::size_t point, std::size_t k) {
+  const auto& offsets = curves.batch.offsets;
+  const std::size_t c = static_cast<std::size_t>(
+      std::upper_bound(offsets.begin(), offsets.end(), point) - offsets.begin() - 1);
+  const std::size_t j = point - offsets[c];
   const auto index = [](std::size_t i) { return "[" + std::to_string(i) + "]"; };
-  if (job.curve_fields.empty())  // a batch: the row of the points file
-    return "batch.points: row " + std::to_string(job.curves.offsets[c] + j) + ", column " +
-           std::to_string(k);
-  const std::string& field = job.curve_fields.at(c);
+  if (curves.curve_fields.empty())  // a batch: the row of the points file
+    return "batch.points: row " + std::to_string(offsets[c] + j) + ", column " + std::to_string(k);
+  const std::string& field = curves.curve_fields.at(c);
   if (field.size() > 7 && field.compare(field.size() - 7, 7, ".points") == 0)
     return field + index(j) + index(k);
   return field + ": point " + std::to_string(j + 1) + ", coordinate " + std::to_string(k + 1);
 }
 
-std::string piece_field(const Job& job, std::size_t t, std::size_t v, std::size_t k) {
+std::string input_field(const Job& job, const PieceJob& pieces, std::size_t point, std::size_t k) {
+  const std::size_t r = static_cast<std::size_t>(pieces.batch.tuple_size);
+  const std::size_t t = point / r, v = point % r;
   const auto index = [](std::size_t i) { return "[" + std::to_string(i) + "]"; };
   const bool from_file = std::any_of(job.inputs.begin(), job.inputs.end(),
                                      [](const InputFile& f) { return f.what == "pieces_file"; });
@@ -48,24 +53,15 @@ std::string piece_field(const Job& job, std::size_t t, std::size_t v, std::size_
 }  // namespace
 
 void check_float32_inputs(const Job& job) {
-  const bool curves = job.family == Family::Curves;
-  const std::vector<double>& coords = curves ? job.curves.coords : job.pieces.coords;
-  const std::size_t i = first_beyond_float32(coords);
-  if (i == coords.size()) return;
-  const std::size_t dim = static_cast<std::size_t>(job.dim());
-  const std::size_t point = i / dim, k = i % dim;
-  std::string field;
-  if (curves) {
-    const auto& offsets = job.curves.offsets;
-    const std::size_t c = static_cast<std::size_t>(
-        std::upper_bound(offsets.begin(), offsets.end(), point) - offsets.begin() - 1);
-    field = curve_field(job, c, point - offsets[c], k);
-  } else {
-    const std::size_t r = static_cast<std::size_t>(job.pieces.tuple_size);
-    field = piece_field(job, point / r, point % r, k);
-  }
-  throw InputError(job.label + ": " + field + ": " + number(coords[i]) +
-                   " does not fit float32 (largest " + number(FLT_MAX) + "); use --precision f64");
+  job.visit([&](const auto& family) {
+    const std::vector<double>& coords = family.batch.coords;
+    const std::size_t i = first_beyond_float32(coords);
+    if (i == coords.size()) return;
+    const std::size_t dim = static_cast<std::size_t>(job.dim());
+    throw InputError(job.label + ": " + input_field(job, family, i / dim, i % dim) + ": " +
+                     number(coords[i]) + " does not fit float32 (largest " + number(FLT_MAX) +
+                     "); use --precision f64");
+  });
 }
 
 void round_to_float32(std::span<double> values) {
@@ -73,8 +69,11 @@ void round_to_float32(std::span<double> values) {
 }
 
 void round_to_float32(JobResult& result) {
-  for (CurveBatch& level : result.curves) round_to_float32(level.coords);
-  for (PieceBatch& level : result.pieces) round_to_float32(level.coords);
+  std::visit(
+      [](auto& levels) {
+        for (auto& level : levels) round_to_float32(level.coords);
+      },
+      result.levels);
 }
 
 void Float32Rounding::write(std::span<const double> coords) {

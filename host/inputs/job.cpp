@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "inputs/sizes.hpp"
 #include "subdiv/error.hpp"
@@ -9,27 +10,37 @@
 
 namespace subdiv::host {
 
+namespace {
+
+double points_at(const CurveJob& job, int level) {
+  const double k = job.scheme.support();
+  double total = 0;
+  for (std::size_t c = 0; c < job.batch.curve_count(); ++c) {
+    double n = static_cast<double>(job.batch.curve_size(c));
+    const bool closed = job.batch.closed[c] != 0;
+    for (int l = 0; l < level && n > 0; ++l) n = closed ? 2 * n : std::max(0.0, 2 * n - k + 2);
+    total += n;
+  }
+  return total;
+}
+
+double points_at(const PieceJob& job, int level) {
+  return static_cast<double>(job.batch.piece_count()) * job.batch.tuple_size *
+         std::pow(static_cast<double>(job.scheme.map_count()), level);
+}
+
+}  // namespace
+
 double Job::max_abs_input() const {
-  const std::vector<double>& coords = family == Family::Curves ? curves.coords : pieces.coords;
+  const std::vector<double>& coords =
+      visit([](const auto& f) -> const std::vector<double>& { return f.batch.coords; });
   double worst = 0;
   for (double x : coords) worst = std::max(worst, std::abs(x));
   return worst;
 }
 
 double points_at_level(const Job& job, int level) {
-  if (job.family == Family::Pieces) {
-    return static_cast<double>(job.pieces.piece_count()) * job.pieces.tuple_size *
-           std::pow(static_cast<double>(job.ifs.map_count()), level);
-  }
-  const double k = job.mask.support();
-  double total = 0;
-  for (std::size_t c = 0; c < job.curves.curve_count(); ++c) {
-    double n = static_cast<double>(job.curves.curve_size(c));
-    const bool closed = job.curves.closed[c] != 0;
-    for (int l = 0; l < level && n > 0; ++l) n = closed ? 2 * n : std::max(0.0, 2 * n - k + 2);
-    total += n;
-  }
-  return total;
+  return job.visit([&](const auto& f) { return points_at(f, level); });
 }
 
 SizeEstimate estimate_size(const Job& job, Precision precision, Backend backend, bool all_levels) {
@@ -77,35 +88,41 @@ auto with_label(const Job& job, Body body) {
   }
 }
 
+IndexedPieces refine_indexed(Refiner& refiner, const PieceJob& job, const RefineOptions& options) {
+  return refiner.refine_indexed(job.scheme, job.batch, options);
+}
+
+IndexedPieces refine_indexed(Refiner&, const CurveJob&, const RefineOptions&) {
+  throw std::logic_error("indexed_job: an indexed mesh is for pieces, not curves");
+}
+
 }  // namespace
 
 JobResult run_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
   return with_label(job, [&] {
-    JobResult result;
-    if (job.family == Family::Curves)
-      result.curves = refiner.refine(job.mask, job.curves, options).levels;
-    else
-      result.pieces = refiner.refine(job.ifs, job.pieces, options).levels;
-    return result;
+    return job.visit([&](const auto& f) {
+      return JobResult{refiner.refine(f.scheme, f.batch, options).levels};
+    });
   });
 }
 
 IndexedPieces indexed_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
-  return with_label(job, [&] { return refiner.refine_indexed(job.ifs, job.pieces, options); });
+  return with_label(job, [&] {
+    return job.visit([&](const auto& f) { return refine_indexed(refiner, f, options); });
+  });
 }
 
 JobSummary summarize_job(Refiner& refiner, const Job& job, const RefineOptions& options) {
   return with_label(job, [&] {
-    return job.family == Family::Curves ? refiner.summarize(job.mask, job.curves, options)
-                                        : refiner.summarize(job.ifs, job.pieces, options);
+    return job.visit([&](const auto& f) { return refiner.summarize(f.scheme, f.batch, options); });
   });
 }
 
 StreamReport stream_job(Refiner& refiner, const Job& job, const RefineOptions& options,
                         ResultSink& sink) {
   return with_label(job, [&] {
-    return job.family == Family::Curves ? refiner.stream(job.mask, job.curves, options, sink)
-                                        : refiner.stream(job.ifs, job.pieces, options, sink);
+    return job.visit(
+        [&](const auto& f) { return refiner.stream(f.scheme, f.batch, options, sink); });
   });
 }
 

@@ -206,15 +206,16 @@ PieceBatch parse_pieces(const Field& pieces, const IfsScheme& ifs, bool bezier) 
   return batch;
 }
 
-int parse_levels(const Field& root, Family family, const SpecOptions& options) {
-  const int max = family == Family::Curves ? kMaxCurveLevels : kMaxPieceLevels;
+// The levels, within the family's limit (F::kMaxLevels).
+template <typename F>
+int parse_levels(const Field& root, const SpecOptions& options) {
+  const int max = F::kMaxLevels;
   const std::string expected = "an integer from 0 to " + std::to_string(max);
   std::optional<int> levels;
   if (const auto field = root.optional_member("levels")) levels = field->integer(0, max);
   if (options.levels) {
     if (*options.levels < 0 || *options.levels > max)
-      throw InputError("--levels: expected " + expected + " for " +
-                       (family == Family::Curves ? "curves" : "pieces") + ", got " +
+      throw InputError("--levels: expected " + expected + " for " + F::kInputs + ", got " +
                        std::to_string(*options.levels));
     levels = options.levels;
   }
@@ -222,8 +223,59 @@ int parse_levels(const Field& root, Family family, const SpecOptions& options) {
   return *levels;
 }
 
-// The data files a checked spec names, and where each inline curve's points came from.
-void record_inputs(const nlohmann::json& root, const std::filesystem::path& base_dir, Job& job) {
+// Exactly one of two fields that give the same input; fails naming both when both are given.
+bool one_of(const Field& root, const char* inline_key, const char* file_key) {
+  if (root.has(inline_key) && root.has(file_key))
+    root.fail(std::string("both \"") + inline_key + "\" and \"" + file_key + "\" given; \"" +
+              file_key + "\" replaces \"" + inline_key + "\", give one of them");
+  return root.has(file_key);
+}
+
+// The family's input: "curves" or "batch", and where each inline curve's points came from.
+void parse_input(const Field& root, const std::filesystem::path& base_dir, const std::string& type,
+                 int levels, CurveJob& job) {
+  for (const char* key : {"pieces", "pieces_file", "piece"})
+    if (const auto field = root.optional_member(key))
+      field->fail("not used by a curve scheme (\"" + type +
+                  "\"); curves go under \"curves\" or \"batch\"");
+  if (one_of(root, "curves", "batch")) {
+    job.batch = parse_batch(root.member("batch", ""), base_dir, job.scheme, levels);
+    return;
+  }
+  job.batch = parse_curves(
+      root.member("curves", "an array of curves (or \"batch\": curves from .npy files)"), base_dir,
+      job.scheme, levels);
+  const nlohmann::json& curves = root.json().at("curves");
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const std::string field = "curves[" + std::to_string(c) + "]";
+    const auto file = curves[c].find("points_file");
+    job.curve_fields.push_back(file != curves[c].end()
+                                   ? field + ".points_file (" + file->get<std::string>() + ")"
+                                   : field + ".points");
+  }
+}
+
+// "pieces" or "pieces_file", and what a piece is ("piece").
+void parse_input(const Field& root, const std::filesystem::path& base_dir, const std::string& type,
+                 int, PieceJob& job) {
+  for (const char* key : {"curves", "batch"})
+    if (const auto field = root.optional_member(key))
+      field->fail("not used by a \"" + type +
+                  "\" scheme; its tuples of points go under \"pieces\" or \"pieces_file\"");
+  if (one_of(root, "pieces", "pieces_file"))
+    job.batch = parse_pieces_file(root.member("pieces_file", ""), base_dir, job.scheme, job.bezier);
+  else
+    job.batch =
+        parse_pieces(root.member("pieces", "an array of pieces (or \"pieces_file\": a .npy file)"),
+                     job.scheme, job.bezier);
+  const auto piece = root.optional_member("piece");
+  job.piece = piece ? parse_piece_kind(*piece, job.scheme.tuple_size)
+                    : default_piece_kind(job.bezier, job.scheme.tuple_size, job.batch.dim);
+}
+
+// The data files a checked spec names.
+void record_inputs(const nlohmann::json& root, const std::filesystem::path& base_dir,
+                   std::vector<InputFile>& inputs) {
   const auto resolve = [&](const nlohmann::json& name) {
     std::filesystem::path path(name.get<std::string>());
     return path.is_relative() ? base_dir / path : path;
@@ -231,21 +283,16 @@ void record_inputs(const nlohmann::json& root, const std::filesystem::path& base
   if (const auto curves = root.find("curves"); curves != root.end()) {
     for (std::size_t c = 0; c < curves->size(); ++c) {
       const nlohmann::json& curve = (*curves)[c];
-      const std::string field = "curves[" + std::to_string(c) + "]";
-      if (const auto file = curve.find("points_file"); file != curve.end()) {
-        job.inputs.push_back({field + ".points_file", resolve(*file)});
-        job.curve_fields.push_back(field + ".points_file (" + file->get<std::string>() + ")");
-      } else {
-        job.curve_fields.push_back(field + ".points");
-      }
+      if (const auto file = curve.find("points_file"); file != curve.end())
+        inputs.push_back({"curves[" + std::to_string(c) + "].points_file", resolve(*file)});
     }
   }
   if (const auto batch = root.find("batch"); batch != root.end())
     for (const char* key : {"points", "offsets", "closed"})
       if (const auto file = batch->find(key); file != batch->end())
-        job.inputs.push_back({std::string("batch.") + key, resolve(*file)});
+        inputs.push_back({std::string("batch.") + key, resolve(*file)});
   if (const auto file = root.find("pieces_file"); file != root.end())
-    job.inputs.push_back({"pieces_file", resolve(*file)});
+    inputs.push_back({"pieces_file", resolve(*file)});
 }
 
 }  // namespace
@@ -288,51 +335,22 @@ Job parse_spec_text(std::string_view text, const std::string& label,
   Job job;
   job.label = label;
   if (type == "bspline" || type == "chaikin" || type == "four-point" || type == "mask") {
-    job.family = Family::Curves;
-    job.mask = parse_mask_scheme(scheme, type, options);
+    job.family = CurveJob{parse_mask_scheme(scheme, type, options), {}, {}};
   } else if (type == "ifs" || type == "bezier") {
-    job.family = Family::Pieces;
-    job.bezier = type == "bezier";
-    job.ifs = job.bezier ? parse_bezier_scheme(scheme) : parse_ifs_scheme(scheme, options);
+    PieceJob pieces;
+    pieces.bezier = type == "bezier";
+    pieces.scheme = pieces.bezier ? parse_bezier_scheme(scheme) : parse_ifs_scheme(scheme, options);
+    job.family = std::move(pieces);
   } else {
     type_field.fail("unknown scheme type \"" + one_line(type) + "\"; expected one of " + types);
   }
-
-  job.levels = parse_levels(root, job.family, options);
-  // Exactly one of two fields that give the same input; fails naming both when both are given.
-  const auto one_of = [&](const char* inline_key, const char* file_key) {
-    if (root.has(inline_key) && root.has(file_key))
-      root.fail(std::string("both \"") + inline_key + "\" and \"" + file_key + "\" given; \"" +
-                file_key + "\" replaces \"" + inline_key + "\", give one of them");
-    return root.has(file_key);
-  };
-  if (job.family == Family::Curves) {
-    for (const char* key : {"pieces", "pieces_file", "piece"})
-      if (const auto field = root.optional_member(key))
-        field->fail("not used by a curve scheme (\"" + type +
-                    "\"); curves go under \"curves\" or \"batch\"");
-    if (one_of("curves", "batch"))
-      job.curves = parse_batch(root.member("batch", ""), base_dir, job.mask, job.levels);
-    else
-      job.curves = parse_curves(
-          root.member("curves", "an array of curves (or \"batch\": curves from .npy files)"),
-          base_dir, job.mask, job.levels);
-  } else {
-    for (const char* key : {"curves", "batch"})
-      if (const auto field = root.optional_member(key))
-        field->fail("not used by a \"" + type +
-                    "\" scheme; its tuples of points go under \"pieces\" or \"pieces_file\"");
-    if (one_of("pieces", "pieces_file"))
-      job.pieces = parse_pieces_file(root.member("pieces_file", ""), base_dir, job.ifs, job.bezier);
-    else
-      job.pieces = parse_pieces(
-          root.member("pieces", "an array of pieces (or \"pieces_file\": a .npy file)"), job.ifs,
-          job.bezier);
-    const auto piece = root.optional_member("piece");
-    job.piece = piece ? parse_piece_kind(*piece, job.ifs.tuple_size)
-                      : default_piece_kind(job.bezier, job.ifs.tuple_size, job.pieces.dim);
-  }
-  record_inputs(document, base_dir, job);
+  std::visit(
+      [&](auto& family) {
+        job.levels = parse_levels<std::decay_t<decltype(family)>>(root, options);
+        parse_input(root, base_dir, type, job.levels, family);
+      },
+      job.family);
+  record_inputs(document, base_dir, job.inputs);
   return job;
 }
 

@@ -27,8 +27,8 @@
 namespace subdiv::host {
 
 // Limits a spec is held to.
-inline constexpr int kMaxCurveLevels = 30;  // points grow as 2^L
-inline constexpr int kMaxPieceLevels = 64;  // pieces grow as m^L (m = 1 stays at 1)
+inline constexpr int kMaxCurveLevels = CurveJob::kMaxLevels;
+inline constexpr int kMaxPieceLevels = PieceJob::kMaxLevels;
 inline constexpr int kMaxMaps = 1024;
 inline constexpr int kMaxMaskSize = 1024;
 

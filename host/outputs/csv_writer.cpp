@@ -8,13 +8,40 @@
 
 namespace subdiv::host {
 
-CsvWriter::CsvWriter(std::FILE* out, Family family, int dim, int digits, bool level_column)
-    : out_(out), family_(family), dim_(dim), digits_(digits), level_column_(level_column) {}
+void CurveColumns::put(std::FILE* out, const ResultLayout& layout, std::uint64_t point) {
+  while (point >= layout.offsets[curve + 1]) ++curve;
+  std::fprintf(out, "%zu,%llu", curve,
+               static_cast<unsigned long long>(point - layout.offsets[curve]));
+}
+
+void PieceColumns::begin(const ResultLayout& layout) {
+  r = static_cast<std::uint64_t>(layout.tuple_size);
+  per_root = layout.roots > 0 ? layout.pieces / layout.roots : 0;
+}
+
+void PieceColumns::put(std::FILE* out, const ResultLayout&, std::uint64_t point) const {
+  const std::uint64_t piece = point / r;
+  std::fprintf(out, "%llu,%llu,%llu", static_cast<unsigned long long>(piece / per_root),
+               static_cast<unsigned long long>(piece % per_root),
+               static_cast<unsigned long long>(point % r));
+}
+
+CurveColumns csv_columns(const CurveJob&) { return {}; }
+PieceColumns csv_columns(const PieceJob&) { return {}; }
+
+CsvWriter::CsvWriter(std::FILE* out, const Job& job, int digits, bool level_column)
+    : out_(out),
+      columns_(job.visit([](const auto& family) {
+        return std::variant<CurveColumns, PieceColumns>(csv_columns(family));
+      })),
+      dim_(job.dim()),
+      digits_(digits),
+      level_column_(level_column) {}
 
 void CsvWriter::header() {
   static const char* const axes[] = {"x", "y", "z", "w"};
   if (level_column_) std::fputs("level,", out_);
-  std::fputs(family_ == Family::Curves ? "curve,index" : "root,piece,vertex", out_);
+  std::fputs(std::visit([](const auto& columns) { return columns.kHeader; }, columns_), out_);
   for (int d = 0; d < dim_; ++d) {
     std::fputc(',', out_);
     std::fputs(axes[d], out_);
@@ -26,34 +53,27 @@ void CsvWriter::begin_level(const ResultLayout& layout, int level) {
   layout_ = layout;
   level_ = level;
   point_ = 0;
-  curve_ = 0;
+  std::visit([&](auto& columns) { columns.begin(layout_); }, columns_);
 }
 
 void CsvWriter::write(std::span<const double> coords) {
   const auto dim = static_cast<std::size_t>(dim_);
-  const auto r = static_cast<std::uint64_t>(layout_.tuple_size);
-  const std::uint64_t per_root = layout_.roots > 0 ? layout_.pieces / layout_.roots : 0;
   if (point_ + coords.size() / dim > layout_.points)
     throw std::logic_error("CsvWriter: more points than the layout's " +
                            std::to_string(layout_.points));
-  for (std::size_t at = 0; at + dim <= coords.size(); at += dim, ++point_) {
-    if (level_column_) std::fprintf(out_, "%d,", level_);
-    if (family_ == Family::Curves) {
-      while (point_ >= layout_.offsets[curve_ + 1]) ++curve_;
-      std::fprintf(out_, "%zu,%llu", curve_,
-                   static_cast<unsigned long long>(point_ - layout_.offsets[curve_]));
-    } else {
-      const std::uint64_t piece = point_ / r;
-      std::fprintf(out_, "%llu,%llu,%llu", static_cast<unsigned long long>(piece / per_root),
-                   static_cast<unsigned long long>(piece % per_root),
-                   static_cast<unsigned long long>(point_ % r));
-    }
-    for (std::size_t d = 0; d < dim; ++d) {
-      std::fputc(',', out_);
-      put_number(out_, coords[at + d], digits_);
-    }
-    std::fputc('\n', out_);
-  }
+  std::visit(
+      [&](auto& columns) {
+        for (std::size_t at = 0; at + dim <= coords.size(); at += dim, ++point_) {
+          if (level_column_) std::fprintf(out_, "%d,", level_);
+          columns.put(out_, layout_, point_);
+          for (std::size_t d = 0; d < dim; ++d) {
+            std::fputc(',', out_);
+            put_number(out_, coords[at + d], digits_);
+          }
+          std::fputc('\n', out_);
+        }
+      },
+      columns_);
 }
 
 void CsvWriter::finish() const {
@@ -64,21 +84,17 @@ void CsvWriter::finish() const {
 
 void write_csv(std::FILE* out, const Job& job, const JobResult& result, int digits,
                bool all_levels) {
-  CsvWriter writer(out, job.family, job.dim(), digits, all_levels);
+  CsvWriter writer(out, job, digits, all_levels);
   writer.header();
-  const std::size_t count = result.level_count();
-  const std::uint64_t roots = job.pieces.piece_count();
-  for (std::size_t b = all_levels ? 0 : count - 1; b < count; ++b) {
-    const int level = all_levels ? static_cast<int>(b) : job.levels;
-    if (job.family == Family::Curves) {
-      writer.begin_level(layout_of(result.curves[b]), level);
-      writer.write(result.curves[b].coords);
-    } else {
-      writer.begin_level(layout_of(result.pieces[b], roots), level);
-      writer.write(result.pieces[b].coords);
+  visit_result(job, result, [&](const auto& family, const auto& levels) {
+    const std::size_t count = levels.size();
+    for (std::size_t b = all_levels ? 0 : count - 1; b < count; ++b) {
+      writer.begin_level(layout_of(family, levels[b]),
+                         all_levels ? static_cast<int>(b) : job.levels);
+      writer.write(levels[b].coords);
+      writer.finish();
     }
-    writer.finish();
-  }
+  });
 }
 
 }  // namespace subdiv::host

@@ -7,16 +7,34 @@
 
 #include <cstdio>
 #include <span>
+#include <variant>
 
 #include "inputs/job.hpp"
 #include "subdiv/refine.hpp"
 
 namespace subdiv::host {
 
+// The index columns of a row, per family: a curve and the index in it, or a root, the piece
+// under it and the vertex. begin() starts a level; put() writes one point's columns.
+struct CurveColumns {
+  static constexpr const char* kHeader = "curve,index";
+  std::size_t curve = 0;
+  void begin(const ResultLayout&) { curve = 0; }
+  void put(std::FILE* out, const ResultLayout& layout, std::uint64_t point);
+};
+struct PieceColumns {
+  static constexpr const char* kHeader = "root,piece,vertex";
+  std::uint64_t r = 0, per_root = 0;
+  void begin(const ResultLayout& layout);
+  void put(std::FILE* out, const ResultLayout& layout, std::uint64_t point) const;
+};
+CurveColumns csv_columns(const CurveJob&);
+PieceColumns csv_columns(const PieceJob&);
+
 // Rows of one or more levels, the points of each coming in order in any number of parts.
 class CsvWriter {
  public:
-  CsvWriter(std::FILE* out, Family family, int dim, int digits, bool level_column);
+  CsvWriter(std::FILE* out, const Job& job, int digits, bool level_column);
   // The header line; once, first.
   void header();
   // Starts a level of this layout (rows then count from its first point).
@@ -28,14 +46,13 @@ class CsvWriter {
 
  private:
   std::FILE* out_;
-  Family family_;
+  std::variant<CurveColumns, PieceColumns> columns_;  // the job's family's
   int dim_;
   int digits_;
   bool level_column_;
   int level_ = 0;
   ResultLayout layout_;
   std::uint64_t point_ = 0;  // the level's next point
-  std::size_t curve_ = 0;    // curves: the curve it belongs to
 };
 
 void write_csv(std::FILE* out, const Job& job, const JobResult& result, int digits,

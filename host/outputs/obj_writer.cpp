@@ -60,6 +60,39 @@ void put_element(std::FILE* out, char kind, const std::vector<std::uint64_t>& in
   std::fputc('\n', out);
 }
 
+// Curves as lines over the welded vertices (a closed curve returns to its first vertex).
+void write_family(std::FILE* out, Welder& welder, const CurveJob&, const CurveBatch& batch) {
+  const std::size_t dim = static_cast<std::size_t>(batch.dim);
+  std::vector<std::uint64_t> ids;
+  for (std::size_t i = 0; i < batch.point_count(); ++i)
+    ids.push_back(welder.index(&batch.coords[i * dim]));
+  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+    std::vector<std::uint64_t> line(
+        ids.begin() + static_cast<std::ptrdiff_t>(batch.offsets[c]),
+        ids.begin() + static_cast<std::ptrdiff_t>(batch.offsets[c + 1]));
+    if (batch.closed[c] && line.size() > 1) line.push_back(line.front());
+    if (line.size() >= 2) put_element(out, 'l', line);
+  }
+}
+
+// Each piece as its PieceKind's faces and lines over the welded vertices.
+void write_family(std::FILE* out, Welder& welder, const PieceJob& job, const PieceBatch& batch) {
+  const std::size_t dim = static_cast<std::size_t>(batch.dim);
+  const std::size_t r = static_cast<std::size_t>(batch.tuple_size);
+  const std::size_t points = batch.piece_count() * r;
+  std::vector<std::uint64_t> ids;
+  ids.reserve(points);
+  for (std::size_t i = 0; i < points; ++i) ids.push_back(welder.index(&batch.coords[i * dim]));
+  const std::vector<PieceElement> elements = piece_elements(job.piece, batch.tuple_size);
+  std::vector<std::uint64_t> element;
+  for (std::size_t t = 0; t < batch.piece_count(); ++t)
+    for (const PieceElement& e : elements) {
+      element.clear();
+      for (const int v : e.vertices) element.push_back(ids[t * r + static_cast<std::size_t>(v)]);
+      put_element(out, e.face ? 'f' : 'l', element);
+    }
+}
+
 }  // namespace
 
 void write_obj(std::FILE* out, const Job& job, const JobResult& result, int digits) {
@@ -69,34 +102,9 @@ void write_obj(std::FILE* out, const Job& job, const JobResult& result, int digi
   if (dim == 4) std::fputs("# 4-D points: the w coordinate is not written\n", out);
   Welder welder(out, dim, digits);
   // All vertices first (welded), then the elements over them.
-  std::vector<std::uint64_t> ids;
-  if (job.family == Family::Curves) {
-    const CurveBatch& batch = result.curves.back();
-    for (std::size_t i = 0; i < batch.point_count(); ++i)
-      ids.push_back(welder.index(&batch.coords[i * static_cast<std::size_t>(dim)]));
-    for (std::size_t c = 0; c < batch.curve_count(); ++c) {
-      std::vector<std::uint64_t> line(
-          ids.begin() + static_cast<std::ptrdiff_t>(batch.offsets[c]),
-          ids.begin() + static_cast<std::ptrdiff_t>(batch.offsets[c + 1]));
-      if (batch.closed[c] && line.size() > 1) line.push_back(line.front());
-      if (line.size() >= 2) put_element(out, 'l', line);
-    }
-    return;
-  }
-  const PieceBatch& batch = result.pieces.back();
-  const std::size_t r = static_cast<std::size_t>(batch.tuple_size);
-  const std::size_t points = batch.piece_count() * r;
-  ids.reserve(points);
-  for (std::size_t i = 0; i < points; ++i)
-    ids.push_back(welder.index(&batch.coords[i * static_cast<std::size_t>(dim)]));
-  const std::vector<PieceElement> elements = piece_elements(job.piece, batch.tuple_size);
-  std::vector<std::uint64_t> element;
-  for (std::size_t t = 0; t < batch.piece_count(); ++t)
-    for (const PieceElement& e : elements) {
-      element.clear();
-      for (const int v : e.vertices) element.push_back(ids[t * r + static_cast<std::size_t>(v)]);
-      put_element(out, e.face ? 'f' : 'l', element);
-    }
+  visit_result(job, result, [&](const auto& family, const auto& levels) {
+    write_family(out, welder, family, levels.back());
+  });
 }
 
 }  // namespace subdiv::host

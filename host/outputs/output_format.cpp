@@ -30,10 +30,6 @@ std::optional<Format> parse_format(std::string name) {
   return std::nullopt;
 }
 
-// The level a result writes (the last; all levels only in CSV).
-const CurveBatch& last_curves(const JobResult& result) { return result.curves.back(); }
-const PieceBatch& last_pieces(const JobResult& result) { return result.pieces.back(); }
-
 }  // namespace
 
 Format choose_format(const std::string& output, const std::optional<std::string>& format) {
@@ -68,9 +64,10 @@ const char* format_name(Format format) {
   return "?";
 }
 
-std::vector<std::string> output_paths(const std::string& path, Format format, Family family) {
+std::vector<std::string> output_paths(const std::string& path, Format format, const Job& job) {
+  const bool offsets = job.visit([](const auto& family) { return family.kOffsetsFile; });
   std::vector<std::string> paths{path};
-  if (format == Format::Npy && family == Family::Curves) {
+  if (format == Format::Npy && offsets) {
     if (path == "-")
       throw InputError(
           "-o -: npy curves need a file name (the offsets go to a second file, "
@@ -79,18 +76,18 @@ std::vector<std::string> output_paths(const std::string& path, Format format, Fa
   } else if (format == Format::Raw) {
     if (path == "-")
       throw InputError("-o -: the raw format needs a file name (its JSON sidecar goes beside it)");
-    if (family == Family::Curves) paths.push_back(raw_offsets_path(path));
+    if (offsets) paths.push_back(raw_offsets_path(path));
     paths.push_back(raw_sidecar_path(path));
   }
   return paths;
 }
 
-OutputFiles::OutputFiles(const std::string& path, Format format, Family family) {
-  const std::vector<std::string> paths = output_paths(path, format, family);
+OutputFiles::OutputFiles(const std::string& path, Format format, const Job& job) {
+  const std::vector<std::string> paths = output_paths(path, format, job);
   // Checked before anything is opened: opening a FIFO waits for its reader.
   if (paths.size() > 1 && target_kind(path) == TargetKind::Stream)
     throw InputError("-o " + path + ": " + format_name(format) + " output of " +
-                     (family == Family::Curves ? "curves" : "pieces") + " is " +
+                     job.visit([](const auto& family) { return family.kInputs; }) + " is " +
                      std::to_string(paths.size()) + " files (" + paths[1] +
                      " beside it); a device, FIFO or socket takes only one: give a file name");
   for (const std::string& name : paths) files_.push_back(std::make_unique<OutputFile>(name));
@@ -118,13 +115,10 @@ void write_result(const OutputFiles& files, Format format, const Job& job, const
   }
   // The last level through the format's streaming writer, in one part.
   const std::unique_ptr<ResultWriter> writer = make_result_writer(files, format, job, numbers);
-  if (job.family == Family::Curves) {
-    writer->begin(layout_of(last_curves(result)));
-    writer->write(last_curves(result).coords);
-  } else {
-    writer->begin(layout_of(last_pieces(result), job.pieces.piece_count()));
-    writer->write(last_pieces(result).coords);
-  }
+  visit_result(job, result, [&](const auto& family, const auto& levels) {
+    writer->begin(layout_of(family, levels.back()));
+    writer->write(levels.back().coords);
+  });
   writer->finish();
 }
 

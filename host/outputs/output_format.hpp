@@ -22,20 +22,20 @@ Format choose_format(const std::string& output, const std::optional<std::string>
 
 const char* format_name(Format format);
 
-// The files an output of `family` in `format` consists of, the main one (`path`) first:
+// The files an output of the job in `format` consists of, the main one (`path`) first:
 //   npy curves: path, then the offsets (npy_offsets_path: out.npy -> out.offsets.npy);
 //   raw: path, the offsets for curves (raw_offsets_path: out.offsets.raw), the sidecar
 //        (raw_sidecar_path: out.raw.json);
 //   otherwise path alone.
 // Throws InputError when the output needs more than one file and `path` is "-" (stdout).
-std::vector<std::string> output_paths(const std::string& path, Format format, Family family);
+std::vector<std::string> output_paths(const std::string& path, Format format, const Job& job);
 
 // The files of one output, each an OutputFile (a temporary file until committed): opened before
 // the run, so that a bad path fails early; committed together, the companions first and the
 // main file last (OutputFile::commit_all), or, when destroyed uncommitted, none.
 class OutputFiles {
  public:
-  OutputFiles(const std::string& path, Format format, Family family);
+  OutputFiles(const std::string& path, Format format, const Job& job);
   std::size_t size() const { return files_.size(); }
   std::FILE* stream(std::size_t i) const { return files_.at(i)->stream(); }
   // The file's name for messages ("stdout" for -).

@@ -18,91 +18,115 @@ std::string file_name(const std::string& path) {
 }
 
 // Curves: points [P, dim] and, written up front from the layout, offsets [C + 1] int64.
+void begin_npy(const CurveJob&, const OutputFiles& files, const ResultLayout& layout,
+               Precision precision, std::optional<NpyWriter>& points) {
+  NpyWriter offsets(files.stream(1), NpyType::I8, {layout.offsets.size()}, files.label(1));
+  offsets.write(std::span<const std::size_t>(layout.offsets));
+  offsets.finish();
+  points.emplace(files.stream(0), npy_float_type(precision),
+                 std::vector<std::uint64_t>{layout.points, static_cast<std::uint64_t>(layout.dim)},
+                 files.label(0));
+}
+
 // Pieces: [pieces, r, dim].
+void begin_npy(const PieceJob&, const OutputFiles& files, const ResultLayout& layout,
+               Precision precision, std::optional<NpyWriter>& points) {
+  points.emplace(
+      files.stream(0), npy_float_type(precision),
+      std::vector<std::uint64_t>{layout.pieces, static_cast<std::uint64_t>(layout.tuple_size),
+                                 static_cast<std::uint64_t>(layout.dim)},
+      files.label(0));
+}
+
+template <typename F>
 class NpyResultWriter : public ResultWriter {
  public:
-  NpyResultWriter(const OutputFiles& files, Precision precision)
-      : files_(files), precision_(precision) {}
+  NpyResultWriter(const OutputFiles& files, const F& family, Precision precision)
+      : files_(files), family_(family), precision_(precision) {}
 
   void begin(const ResultLayout& layout) override {
-    const auto dim = static_cast<std::uint64_t>(layout.dim);
-    if (layout.tuple_size == 0) {
-      NpyWriter offsets(files_.stream(1), NpyType::I8, {layout.offsets.size()}, files_.label(1));
-      offsets.write(std::span<const std::size_t>(layout.offsets));
-      offsets.finish();
-      points_.emplace(files_.stream(0), npy_float_type(precision_),
-                      std::vector<std::uint64_t>{layout.points, dim}, files_.label(0));
-    } else {
-      points_.emplace(files_.stream(0), npy_float_type(precision_),
-                      std::vector<std::uint64_t>{
-                          layout.pieces, static_cast<std::uint64_t>(layout.tuple_size), dim},
-                      files_.label(0));
-    }
+    begin_npy(family_, files_, layout, precision_, points_);
   }
   void write(std::span<const double> coords) override { points_->write(coords); }
   void finish() override { points_->finish(); }
 
  private:
   const OutputFiles& files_;
+  const F& family_;
   Precision precision_;
   std::optional<NpyWriter> points_;
 };
 
+// Curves: each curve's segments (closed ones back to the start); pieces: their PieceKind's.
+PlyLayout ply_layout(const CurveJob& job, const ResultLayout& layout, Precision precision) {
+  return ply_curves_layout(layout.points, layout.dim, layout.offsets, job.batch.closed, precision);
+}
+PlyLayout ply_layout(const PieceJob& job, const ResultLayout& layout, Precision precision) {
+  return ply_pieces_layout(layout.pieces, layout.tuple_size, layout.dim, job.piece, precision);
+}
+void write_ply_elements(PlyWriter& writer, const CurveJob& job, const ResultLayout& layout) {
+  write_ply_curve_edges(writer, layout.offsets, job.batch.closed);
+}
+void write_ply_elements(PlyWriter& writer, const PieceJob& job, const ResultLayout& layout) {
+  write_ply_piece_elements(writer, layout.pieces, layout.tuple_size, job.piece);
+}
+
 // Vertices as they come; the faces (segments among them), which follow from the layout, at the end.
+template <typename F>
 class PlyResultWriter : public ResultWriter {
  public:
-  PlyResultWriter(const OutputFiles& files, const Job& job, Precision precision)
-      : files_(files), job_(job), precision_(precision) {}
+  PlyResultWriter(const OutputFiles& files, const F& family, Precision precision)
+      : files_(files), family_(family), precision_(precision) {}
 
   void begin(const ResultLayout& layout) override {
     layout_ = layout;
-    const PlyLayout ply = layout.tuple_size == 0
-                              ? ply_curves_layout(layout.points, layout.dim, layout.offsets,
-                                                  job_.curves.closed, precision_)
-                              : ply_pieces_layout(layout.pieces, layout.tuple_size, layout.dim,
-                                                  job_.piece, precision_);
-    writer_.emplace(files_.stream(0), ply, files_.label(0));
+    writer_.emplace(files_.stream(0), ply_layout(family_, layout, precision_), files_.label(0));
   }
   void write(std::span<const double> coords) override { writer_->write_vertices(coords); }
   void finish() override {
-    if (layout_.tuple_size == 0)
-      write_ply_curve_edges(*writer_, layout_.offsets, job_.curves.closed);
-    else
-      write_ply_piece_elements(*writer_, layout_.pieces, layout_.tuple_size, job_.piece);
+    write_ply_elements(*writer_, family_, layout_);
     writer_->finish();
   }
 
  private:
   const OutputFiles& files_;
-  const Job& job_;
+  const F& family_;
   Precision precision_;
   ResultLayout layout_;
   std::optional<PlyWriter> writer_;
 };
 
+// Curves: the offsets to their own file, and the sidecar naming both.
+nlohmann::json raw_description(const CurveJob&, const OutputFiles& files,
+                               const ResultLayout& layout, Precision precision,
+                               const nlohmann::json& extra) {
+  ScalarWriter offsets(files.stream(1), NpyType::I8, layout.offsets.size(), files.label(1));
+  offsets.write(std::span<const std::size_t>(layout.offsets));
+  offsets.finish();
+  return raw_curves_sidecar(layout.points, layout.dim, layout.offsets.size() - 1, precision,
+                            file_name(files.path(0)), file_name(files.path(1)), extra);
+}
+nlohmann::json raw_description(const PieceJob&, const OutputFiles& files,
+                               const ResultLayout& layout, Precision precision,
+                               const nlohmann::json& extra) {
+  return raw_pieces_sidecar(layout.pieces, layout.tuple_size, layout.dim, precision,
+                            file_name(files.path(0)), extra);
+}
+
 // The data as it comes; the offsets (curves) and the sidecar, from the layout, up front.
+template <typename F>
 class RawResultWriter : public ResultWriter {
  public:
-  RawResultWriter(const OutputFiles& files, const Job& job, Precision precision)
-      : files_(files), job_(job), precision_(precision) {}
+  RawResultWriter(const OutputFiles& files, const Job& job, const F& family, Precision precision)
+      : files_(files), job_(job), family_(family), precision_(precision) {}
 
   void begin(const ResultLayout& layout) override {
     const nlohmann::json extra = {
         {"scheme", job_.scheme_name()}, {"level", job_.levels}, {"spec", job_.label}};
-    const std::string data_name = file_name(files_.path(0));
     const std::size_t sidecar = files_.size() - 1;
-    nlohmann::json description;
-    if (layout.tuple_size == 0) {
-      ScalarWriter offsets(files_.stream(1), NpyType::I8, layout.offsets.size(), files_.label(1));
-      offsets.write(std::span<const std::size_t>(layout.offsets));
-      offsets.finish();
-      description = raw_curves_sidecar(layout.points, layout.dim, layout.offsets.size() - 1,
-                                       precision_, data_name, file_name(files_.path(1)), extra);
-    } else {
-      description = raw_pieces_sidecar(layout.pieces, layout.tuple_size, layout.dim, precision_,
-                                       data_name, extra);
-    }
-    write_raw_sidecar(files_.stream(sidecar), description, files_.label(sidecar));
+    write_raw_sidecar(files_.stream(sidecar),
+                      raw_description(family_, files_, layout, precision_, extra),
+                      files_.label(sidecar));
     data_.emplace(files_.stream(0), npy_float_type(precision_),
                   layout.points * static_cast<std::uint64_t>(layout.dim), files_.label(0));
   }
@@ -112,6 +136,7 @@ class RawResultWriter : public ResultWriter {
  private:
   const OutputFiles& files_;
   const Job& job_;
+  const F& family_;
   Precision precision_;
   std::optional<ScalarWriter> data_;
 };
@@ -119,7 +144,7 @@ class RawResultWriter : public ResultWriter {
 class CsvResultWriter : public ResultWriter {
  public:
   CsvResultWriter(const OutputFiles& files, const Job& job, int digits)
-      : job_(job), csv_(files.stream(0), job.family, job.dim(), digits, false) {}
+      : job_(job), csv_(files.stream(0), job, digits, false) {}
 
   void begin(const ResultLayout& layout) override {
     csv_.header();
@@ -139,38 +164,41 @@ bool streams(Format format) { return format != Format::Svg && format != Format::
 
 std::unique_ptr<ResultWriter> make_result_writer(const OutputFiles& files, Format format,
                                                  const Job& job, const NumberSettings& numbers) {
-  switch (format) {
-    case Format::Npy:
-      return std::make_unique<NpyResultWriter>(files, numbers.precision);
-    case Format::Ply:
-      return std::make_unique<PlyResultWriter>(files, job, numbers.precision);
-    case Format::Raw:
-      return std::make_unique<RawResultWriter>(files, job, numbers.precision);
-    case Format::Csv:
-      return std::make_unique<CsvResultWriter>(files, job, numbers.digits);
-    case Format::Svg:
-    case Format::Obj:
-      break;
-  }
-  throw std::logic_error(std::string("make_result_writer: ") + format_name(format) +
-                         " needs the whole result");
+  return job.visit([&](const auto& family) -> std::unique_ptr<ResultWriter> {
+    using F = std::decay_t<decltype(family)>;
+    switch (format) {
+      case Format::Npy:
+        return std::make_unique<NpyResultWriter<F>>(files, family, numbers.precision);
+      case Format::Ply:
+        return std::make_unique<PlyResultWriter<F>>(files, family, numbers.precision);
+      case Format::Raw:
+        return std::make_unique<RawResultWriter<F>>(files, job, family, numbers.precision);
+      case Format::Csv:
+        return std::make_unique<CsvResultWriter>(files, job, numbers.digits);
+      case Format::Svg:
+      case Format::Obj:
+        break;
+    }
+    throw std::logic_error(std::string("make_result_writer: ") + format_name(format) +
+                           " needs the whole result");
+  });
 }
 
-ResultLayout layout_of(const CurveBatch& batch) {
+ResultLayout layout_of(const CurveJob&, const CurveBatch& level) {
   ResultLayout layout;
-  layout.dim = batch.dim;
-  layout.points = batch.point_count();
-  layout.offsets.assign(batch.offsets.begin(), batch.offsets.end());
+  layout.dim = level.dim;
+  layout.points = level.point_count();
+  layout.offsets.assign(level.offsets.begin(), level.offsets.end());
   return layout;
 }
 
-ResultLayout layout_of(const PieceBatch& batch, std::uint64_t roots) {
+ResultLayout layout_of(const PieceJob& job, const PieceBatch& level) {
   ResultLayout layout;
-  layout.dim = batch.dim;
-  layout.tuple_size = batch.tuple_size;
-  layout.pieces = batch.piece_count();
-  layout.points = layout.pieces * static_cast<std::uint64_t>(batch.tuple_size);
-  layout.roots = roots;
+  layout.dim = level.dim;
+  layout.tuple_size = level.tuple_size;
+  layout.pieces = level.piece_count();
+  layout.points = layout.pieces * static_cast<std::uint64_t>(level.tuple_size);
+  layout.roots = job.batch.piece_count();
   return layout;
 }
 

@@ -24,8 +24,8 @@ bool streams(Format format);
 std::unique_ptr<ResultWriter> make_result_writer(const OutputFiles& files, Format format,
                                                  const Job& job, const NumberSettings& numbers);
 
-// The layout of a whole batch, as a stream of it would announce it.
-ResultLayout layout_of(const CurveBatch& batch);
-ResultLayout layout_of(const PieceBatch& batch, std::uint64_t roots);
+// The layout of a whole level of the job, as a stream of it would announce it.
+ResultLayout layout_of(const CurveJob& job, const CurveBatch& level);
+ResultLayout layout_of(const PieceJob& job, const PieceBatch& level);
 
 }  // namespace subdiv::host

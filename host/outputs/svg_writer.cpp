@@ -165,11 +165,12 @@ Styles write_header(SvgStream& svg, const Job& job, const Bounds& bounds) {
   return make_styles(std::max(w / width, h / height));  // viewBox units per pixel
 }
 
-void write_curves(std::FILE* out, const Job& job, const CurveBatch& refined) {
-  const int support = job.mask.support();
+void write_family(std::FILE* out, const Job& job, const CurveJob& curves,
+                  const CurveBatch& refined) {
+  const int support = curves.scheme.support();
   Bounds bounds;
   const auto add = [&](std::size_t, std::size_t, Point2 p) { bounds.add(p); };
-  for_each_curve_point(job.curves, 0, support, add);
+  for_each_curve_point(curves.batch, 0, support, add);
   for_each_curve_point(refined, job.levels, support, add);
   SvgStream svg(out);
   const Styles styles = write_header(svg, job, bounds);
@@ -193,19 +194,20 @@ void write_curves(std::FILE* out, const Job& job, const CurveBatch& refined) {
     });
     close_element();
   };
-  draw(job.curves, 0, styles.faint);
+  draw(curves.batch, 0, styles.faint);
   draw(refined, job.levels, styles.bold);
   svg.text("</svg>\n");
 }
 
-void write_pieces(std::FILE* out, const Job& job, const PieceBatch& refined) {
-  const int dim = job.pieces.dim;
-  const std::size_t r = static_cast<std::size_t>(job.pieces.tuple_size);
+void write_family(std::FILE* out, const Job& job, const PieceJob& pieces,
+                  const PieceBatch& refined) {
+  const int dim = pieces.batch.dim;
+  const std::size_t r = static_cast<std::size_t>(pieces.batch.tuple_size);
   const auto vertex = [&](const PieceBatch& batch, std::size_t t, std::size_t v) {
     return project(&batch.coords[(t * r + v) * static_cast<std::size_t>(dim)], dim);
   };
   Bounds bounds;
-  for (const PieceBatch* batch : {&job.pieces, &refined})
+  for (const PieceBatch* batch : {&pieces.batch, &refined})
     for (std::size_t t = 0; t < batch->piece_count(); ++t)
       for (std::size_t v = 0; v < r; ++v) bounds.add(vertex(*batch, t, v));
   SvgStream svg(out);
@@ -240,21 +242,21 @@ void write_pieces(std::FILE* out, const Job& job, const PieceBatch& refined) {
   };
 
   // The root faint: its outline, or a tetrahedron's six edges.
-  const bool closed = job.piece != PieceKind::Polyline && r > 2;
+  const bool closed = pieces.piece != PieceKind::Polyline && r > 2;
   const auto edges = [&](const PieceBatch& b, std::size_t t) {
     // 0-1-2-0-3-1 and 2-3: each of the six edges once.
     polyline(b, t, {0, 1, 2, 0, 3, 1}, false);
     polyline(b, t, {2, 3}, false);
     svg.text("\n");
   };
-  if (job.piece == PieceKind::Tetrahedron)
-    path(job.pieces, styles.faint, edges);
+  if (pieces.piece == PieceKind::Tetrahedron)
+    path(pieces.batch, styles.faint, edges);
   else
-    path(job.pieces, styles.faint,
+    path(pieces.batch, styles.faint,
          [&](const PieceBatch& b, std::size_t t) { outline(b, t, closed); });
-  if (job.piece == PieceKind::Polyline || r == 2) {
+  if (pieces.piece == PieceKind::Polyline || r == 2) {
     path(refined, styles.bold, [&](const PieceBatch& b, std::size_t t) { outline(b, t, closed); });
-  } else if (job.piece == PieceKind::Tetrahedron) {
+  } else if (pieces.piece == PieceKind::Tetrahedron) {
     // Four translucent faces, and the six edges over them.
     path(refined, styles.translucent, [&](const PieceBatch& b, std::size_t t) {
       for (const PieceElement& face : piece_elements(PieceKind::Tetrahedron, 4))
@@ -278,10 +280,9 @@ void write_pieces(std::FILE* out, const Job& job, const PieceBatch& refined) {
 }  // namespace
 
 void write_svg(std::FILE* out, const Job& job, const JobResult& result) {
-  if (job.family == Family::Curves)
-    write_curves(out, job, result.curves.back());
-  else
-    write_pieces(out, job, result.pieces.back());
+  visit_result(job, result, [&](const auto& family, const auto& levels) {
+    write_family(out, job, family, levels.back());
+  });
 }
 
 }  // namespace subdiv::host

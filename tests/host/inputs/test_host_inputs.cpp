@@ -170,14 +170,14 @@ TEST(Underflow, InlineAndPointsFileGiveTheSameNumbers) {
   const Job inline_points = parse_spec_text(
       std::string(scheme) + R"("curves": [{"points": [[1e-400,-1e-400],[1e-310,2],[3,4],[5,6]]}]})",
       "s.json", dir);
-  ASSERT_EQ(from_file.curves.coords.size(), 8u);
-  EXPECT_EQ(from_file.curves.coords, inline_points.curves.coords);
+  ASSERT_EQ(from_file.as<CurveJob>().batch.coords.size(), 8u);
+  EXPECT_EQ(from_file.as<CurveJob>().batch.coords, inline_points.as<CurveJob>().batch.coords);
   for (std::size_t i = 0; i < 8; ++i)
-    EXPECT_EQ(std::signbit(from_file.curves.coords[i]),
-              std::signbit(inline_points.curves.coords[i]))
+    EXPECT_EQ(std::signbit(from_file.as<CurveJob>().batch.coords[i]),
+              std::signbit(inline_points.as<CurveJob>().batch.coords[i]))
         << i;
-  EXPECT_TRUE(std::signbit(from_file.curves.coords[1]));
-  EXPECT_EQ(from_file.curves.coords[2], 1e-310);
+  EXPECT_TRUE(std::signbit(from_file.as<CurveJob>().batch.coords[1]));
+  EXPECT_EQ(from_file.as<CurveJob>().batch.coords[2], 1e-310);
 }
 
 }  // namespace

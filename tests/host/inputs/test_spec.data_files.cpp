@@ -72,19 +72,19 @@ TEST(SpecData, BatchFromOurNpyWriter) {
   save_batch(dir, curves, Precision::F64, true);
   write_file(dir / "spec.json", kBatch);
   const Job job = parse_spec_file(dir / "spec.json");
-  EXPECT_EQ(job.family, Family::Curves);
-  EXPECT_EQ(job.curves.dim, 3);
-  EXPECT_EQ(job.curves.coords, curves.coords);
-  EXPECT_EQ(job.curves.offsets, curves.offsets);
-  EXPECT_EQ(job.curves.closed, curves.closed);
+  EXPECT_TRUE(job.is<CurveJob>());
+  EXPECT_EQ(job.as<CurveJob>().batch.dim, 3);
+  EXPECT_EQ(job.as<CurveJob>().batch.coords, curves.coords);
+  EXPECT_EQ(job.as<CurveJob>().batch.offsets, curves.offsets);
+  EXPECT_EQ(job.as<CurveJob>().batch.closed, curves.closed);
   // Without "closed" every curve is open; the files are found relative to the spec's folder.
   std::filesystem::create_directories(dir / "specs");
   write_file(dir / "specs" / "open.json",
              R"({"scheme": {"type": "chaikin"}, "levels": 1, "batch": {"points": "../p.npy",
                  "offsets": "../o.npy"}})");
   const Job open = parse_spec_file(dir / "specs" / "open.json");
-  EXPECT_EQ(open.curves.offsets, curves.offsets);
-  EXPECT_EQ(open.curves.closed, std::vector<std::uint8_t>(curves.curve_count(), 0));
+  EXPECT_EQ(open.as<CurveJob>().batch.offsets, curves.offsets);
+  EXPECT_EQ(open.as<CurveJob>().batch.closed, std::vector<std::uint8_t>(curves.curve_count(), 0));
 }
 
 TEST(SpecData, BatchAndPiecesFromNumPy) {
@@ -99,32 +99,34 @@ np.save('r.npy', np.array([[[0, 0], [1, 0], [0, 1]], [[0, 0], [0, 2], [2, 0]]], 
   ASSERT_EQ(run.status, 0) << run.output;
   write_file(dir / "spec.json", kBatch);
   const Job job = parse_spec_file(dir / "spec.json");
-  EXPECT_EQ(job.curves.offsets, (std::vector<std::size_t>{0, 4, 7}));
-  EXPECT_EQ(job.curves.closed, (std::vector<std::uint8_t>{0, 1}));
-  EXPECT_EQ(job.curves.coords,
+  EXPECT_EQ(job.as<CurveJob>().batch.offsets, (std::vector<std::size_t>{0, 4, 7}));
+  EXPECT_EQ(job.as<CurveJob>().batch.closed, (std::vector<std::uint8_t>{0, 1}));
+  EXPECT_EQ(job.as<CurveJob>().batch.coords,
             (std::vector<double>{0, 0, 1, 2, 3, 1, 4, 4, 5, 5, 6, 6, static_cast<float>(0.1),
                                  static_cast<float>(0.2)}));
   write_file(dir / "tri.json", R"({"scheme": {"type": "ifs", "preset": "sierpinski"},
       "levels": 2, "pieces_file": "r.npy"})");
   const Job ifs = parse_spec_file(dir / "tri.json");
-  EXPECT_EQ(ifs.family, Family::Pieces);
-  EXPECT_EQ(ifs.pieces.tuple_size, 3);
-  EXPECT_EQ(ifs.pieces.dim, 2);
-  EXPECT_EQ(ifs.pieces.coords, (std::vector<double>{0, 0, 1, 0, 0, 1, 0, 0, 0, 2, 2, 0}));
+  EXPECT_TRUE(ifs.is<PieceJob>());
+  EXPECT_EQ(ifs.as<PieceJob>().batch.tuple_size, 3);
+  EXPECT_EQ(ifs.as<PieceJob>().batch.dim, 2);
+  EXPECT_EQ(ifs.as<PieceJob>().batch.coords,
+            (std::vector<double>{0, 0, 1, 0, 0, 1, 0, 0, 0, 2, 2, 0}));
 }
 
 TEST(SpecData, PiecesFromOurNpyWriterEqualTheInlinePieces) {
   const auto dir = temp_dir();
   const Job inline_job = parse(ifs_spec(R"({"type": "bezier", "degree": 2})",
                                         R"([[[0,0],[1,2],[3,0]], [[0.5,0.25],[1,1],[2,-1]]])"));
-  write_stream(dir / "r.npy",
-               [&](std::FILE* f) { write_pieces_npy(f, inline_job.pieces, Precision::F64); });
+  write_stream(dir / "r.npy", [&](std::FILE* f) {
+    write_pieces_npy(f, inline_job.as<PieceJob>().batch, Precision::F64);
+  });
   write_file(dir / "spec.json", R"({"scheme": {"type": "bezier", "degree": 2}, "levels": 3,
       "pieces_file": "r.npy"})");
   const Job job = parse_spec_file(dir / "spec.json");
-  EXPECT_TRUE(job.bezier);
-  EXPECT_EQ(job.pieces.tuple_size, 3);
-  EXPECT_EQ(job.pieces.coords, inline_job.pieces.coords);
+  EXPECT_TRUE(job.as<PieceJob>().bezier);
+  EXPECT_EQ(job.as<PieceJob>().batch.tuple_size, 3);
+  EXPECT_EQ(job.as<PieceJob>().batch.coords, inline_job.as<PieceJob>().batch.coords);
 }
 
 TEST(SpecData, ErrorsNameTheSpecFieldAndTheFile) {

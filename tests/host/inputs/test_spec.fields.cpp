@@ -27,16 +27,18 @@ TEST(Spec, BsplineCurves) {
   const Job job = parse(R"({"version": 1, "scheme": {"type": "bspline", "degree": 3},
     "levels": 5, "curves": [{"closed": false, "points": [[0,0],[1,2],[3,1],[4,4]]},
                             {"closed": true, "points": [[5,5],[6,6]]}, {"points": [[1,1],[2,2],[3,3],[4,4]]}]})");
-  EXPECT_EQ(job.family, Family::Curves);
+  EXPECT_TRUE(job.is<CurveJob>());
   EXPECT_EQ(job.levels, 5);
-  EXPECT_EQ(job.mask.coefficients, (std::vector<double>{0.125, 0.5, 0.75, 0.5, 0.125}));
-  ASSERT_EQ(job.curves.curve_count(), 3u);
-  EXPECT_EQ(job.curves.dim, 2);
-  EXPECT_EQ(job.curves.offsets, (std::vector<std::size_t>{0, 4, 6, 10}));
-  EXPECT_EQ(job.curves.closed, (std::vector<std::uint8_t>{0, 1, 0}));  // "closed" defaults false
-  EXPECT_EQ(job.curves.coords[2], 1.0);
-  EXPECT_EQ(job.curves.coords[3], 2.0);
-  EXPECT_EQ(job.curves.coords[8], 5.0);
+  EXPECT_EQ(job.as<CurveJob>().scheme.coefficients,
+            (std::vector<double>{0.125, 0.5, 0.75, 0.5, 0.125}));
+  ASSERT_EQ(job.as<CurveJob>().batch.curve_count(), 3u);
+  EXPECT_EQ(job.as<CurveJob>().batch.dim, 2);
+  EXPECT_EQ(job.as<CurveJob>().batch.offsets, (std::vector<std::size_t>{0, 4, 6, 10}));
+  EXPECT_EQ(job.as<CurveJob>().batch.closed,
+            (std::vector<std::uint8_t>{0, 1, 0}));  // "closed" defaults false
+  EXPECT_EQ(job.as<CurveJob>().batch.coords[2], 1.0);
+  EXPECT_EQ(job.as<CurveJob>().batch.coords[3], 2.0);
+  EXPECT_EQ(job.as<CurveJob>().batch.coords[8], 5.0);
   EXPECT_EQ(job.max_abs_input(), 6.0);
 }
 
@@ -44,16 +46,18 @@ TEST(Spec, MaskSchemes) {
   const Job four =
       parse(curve_spec(R"({"type": "mask", "mask": [-1,0,9,16,9,0,-1], "denominator": 16})",
                        R"("curves": [{"closed": true, "points": [[0],[1]]}])"));
-  EXPECT_EQ(four.mask.coefficients, MaskScheme::four_point().coefficients);
+  EXPECT_EQ(four.as<CurveJob>().scheme.coefficients, MaskScheme::four_point().coefficients);
   EXPECT_DOUBLE_EQ(four.growth(), 1.125);
-  EXPECT_EQ(four.curves.dim, 1);
+  EXPECT_EQ(four.as<CurveJob>().batch.dim, 1);
   const Job plain = parse(curve_spec(R"({"type": "mask", "mask": [0.5, 1, 0.5]})"));
-  EXPECT_EQ(plain.mask.coefficients, MaskScheme::bspline(1).coefficients);  // denominator 1
-  EXPECT_EQ(parse(curve_spec(R"({"type": "chaikin"})")).mask.coefficients,
+  EXPECT_EQ(plain.as<CurveJob>().scheme.coefficients,
+            MaskScheme::bspline(1).coefficients);  // denominator 1
+  EXPECT_EQ(parse(curve_spec(R"({"type": "chaikin"})")).as<CurveJob>().scheme.coefficients,
             (std::vector<double>{0.25, 0.75, 0.75, 0.25}));
   EXPECT_EQ(parse(curve_spec(R"({"type": "four-point"})",
                              R"("curves": [{"points": [[0],[1],[2],[3],[4],[5]]}])"))
-                .mask.coefficients,
+                .as<CurveJob>()
+                .scheme.coefficients,
             MaskScheme::four_point().coefficients);
 }
 
@@ -80,9 +84,9 @@ TEST(Spec, PointsFile) {
   write_file(dir / "spec.json", R"({"scheme": {"type": "bspline", "degree": 3}, "levels": 1,
       "curves": [{"points_file": "data/poly.csv", "closed": true}]})");
   const Job job = parse_spec_file(dir / "spec.json");
-  EXPECT_EQ(job.curves.dim, 2);
-  EXPECT_EQ(job.curves.coords, (std::vector<double>{0, 0, 1, 2, 3, 1, 4, 4}));
-  EXPECT_EQ(job.curves.closed[0], 1);
+  EXPECT_EQ(job.as<CurveJob>().batch.dim, 2);
+  EXPECT_EQ(job.as<CurveJob>().batch.coords, (std::vector<double>{0, 0, 1, 2, 3, 1, 4, 4}));
+  EXPECT_EQ(job.as<CurveJob>().batch.closed[0], 1);
   EXPECT_EQ(job.label, (dir / "spec.json").string());
 }
 
@@ -149,44 +153,50 @@ TEST(Spec, IfsForms) {
   const Job maps = parse(ifs_spec(R"({"type": "ifs", "denominator": 2, "maps": [
       [[2,0,0],[1,1,0],[1,0,1]], [[1,1,0],[0,2,0],[0,1,1]], [[1,0,1],[0,1,1],[0,0,2]]]})"));
   const IfsScheme sierpinski = IfsScheme::sierpinski();
-  EXPECT_EQ(maps.family, Family::Pieces);
-  EXPECT_EQ(maps.ifs.tuple_size, 3);
-  EXPECT_EQ(maps.ifs.rows, sierpinski.rows);
-  EXPECT_EQ(maps.ifs.maps, sierpinski.maps);
-  EXPECT_EQ(maps.pieces.piece_count(), 1u);
-  EXPECT_EQ(maps.pieces.coords, (std::vector<double>{0, 0, 1, 0, 0, 1}));
+  EXPECT_TRUE(maps.is<PieceJob>());
+  EXPECT_EQ(maps.as<PieceJob>().scheme.tuple_size, 3);
+  EXPECT_EQ(maps.as<PieceJob>().scheme.rows, sierpinski.rows);
+  EXPECT_EQ(maps.as<PieceJob>().scheme.maps, sierpinski.maps);
+  EXPECT_EQ(maps.as<PieceJob>().batch.piece_count(), 1u);
+  EXPECT_EQ(maps.as<PieceJob>().batch.coords, (std::vector<double>{0, 0, 1, 0, 0, 1}));
 
   const Job stacked = parse(ifs_spec(R"({"type": "ifs", "denominator": 3, "stacked": {
       "rows": [[3,0,0],[2,1,0],[2,0,1],[1,2,0],[0,3,0],[0,2,1],[1,0,2],[0,1,2],[0,0,3]],
       "maps": [[0,1,2],[2,3,4],[4,5,6],[6,7,8]]}})"));
   const IfsScheme thirds = IfsScheme::four_thirds(true);
-  EXPECT_EQ(stacked.ifs.rows, thirds.rows);
-  EXPECT_EQ(stacked.ifs.maps, thirds.maps);
-  EXPECT_EQ(stacked.ifs.row_count(), 9);
+  EXPECT_EQ(stacked.as<PieceJob>().scheme.rows, thirds.rows);
+  EXPECT_EQ(stacked.as<PieceJob>().scheme.maps, thirds.maps);
+  EXPECT_EQ(stacked.as<PieceJob>().scheme.row_count(), 9);
 
   const Job preset =
       parse(ifs_spec(R"({"type": "ifs", "preset": "four-thirds", "form": "matrix"})"));
-  EXPECT_EQ(preset.ifs.row_count(), 12);
-  for (int j = 0; j < 4; ++j) EXPECT_EQ(preset.ifs.matrix(j), thirds.matrix(j)) << j;
+  EXPECT_EQ(preset.as<PieceJob>().scheme.row_count(), 12);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_EQ(preset.as<PieceJob>().scheme.matrix(j), thirds.matrix(j)) << j;
 
   // Sierpinski in stacked form: its 9 rows hold 6 distinct points.
   const Job tri = parse(ifs_spec(R"({"type": "ifs", "preset": "sierpinski", "form": "stacked"})"));
-  EXPECT_EQ(tri.ifs.row_count(), 6);
-  for (int j = 0; j < 3; ++j) EXPECT_EQ(tri.ifs.matrix(j), sierpinski.matrix(j)) << j;
-  EXPECT_EQ(parse(ifs_spec(R"({"type": "ifs", "preset": "sierpinski"})")).ifs.row_count(), 9);
+  EXPECT_EQ(tri.as<PieceJob>().scheme.row_count(), 6);
+  for (int j = 0; j < 3; ++j)
+    EXPECT_EQ(tri.as<PieceJob>().scheme.matrix(j), sierpinski.matrix(j)) << j;
+  EXPECT_EQ(parse(ifs_spec(R"({"type": "ifs", "preset": "sierpinski"})"))
+                .as<PieceJob>()
+                .scheme.row_count(),
+            9);
 }
 
 TEST(Spec, Bezier) {
   const Job cubic =
       parse(ifs_spec(R"({"type": "bezier", "degree": 3})", R"([[[0,0],[1,2],[3,2],[4,0]]])"));
-  EXPECT_TRUE(cubic.bezier);
-  EXPECT_EQ(cubic.ifs.tuple_size, 4);
-  EXPECT_EQ(cubic.ifs.matrix(0), (std::vector<double>{1, 0, 0, 0, 0.5, 0.5, 0, 0, 0.25, 0.5, 0.25,
-                                                      0, 0.125, 0.375, 0.375, 0.125}));
+  EXPECT_TRUE(cubic.as<PieceJob>().bezier);
+  EXPECT_EQ(cubic.as<PieceJob>().scheme.tuple_size, 4);
+  EXPECT_EQ(cubic.as<PieceJob>().scheme.matrix(0),
+            (std::vector<double>{1, 0, 0, 0, 0.5, 0.5, 0, 0, 0.25, 0.5, 0.25, 0, 0.125, 0.375,
+                                 0.375, 0.125}));
   const Job split =
       parse(ifs_spec(R"({"type": "bezier", "degree": 2, "split": 0.3})", R"([[[0],[1],[2]]])"));
-  EXPECT_EQ(split.ifs.matrix(0), IfsScheme::bezier(2, 0.3).matrix(0));
-  EXPECT_DOUBLE_EQ(split.ifs.matrix(0)[3], 0.7);  // Left(t)[1][0] = 1 - t
+  EXPECT_EQ(split.as<PieceJob>().scheme.matrix(0), IfsScheme::bezier(2, 0.3).matrix(0));
+  EXPECT_DOUBLE_EQ(split.as<PieceJob>().scheme.matrix(0)[3], 0.7);  // Left(t)[1][0] = 1 - t
   EXPECT_EQ(error_of(ifs_spec(R"({"type": "bezier", "degree": 3})", R"([[[0,0],[1,2],[3,2]]])")),
             "spec.json: pieces[0]: expected 4 control points (a degree-3 Bezier curve has degree + "
             "1), got 3");
@@ -378,11 +388,11 @@ TEST(Spec, NonAffineAllowedWhenAsked) {
   options.allow_non_affine = true;
   const Job job =
       parse(curve_spec(R"({"type": "mask", "mask": [1, 2, 1], "denominator": 4})"), options);
-  EXPECT_FALSE(job.mask.is_affine());
-  EXPECT_EQ(job.mask.coefficients, (std::vector<double>{0.25, 0.5, 0.25}));
+  EXPECT_FALSE(job.as<CurveJob>().scheme.is_affine());
+  EXPECT_EQ(job.as<CurveJob>().scheme.coefficients, (std::vector<double>{0.25, 0.5, 0.25}));
   const Job ifs =
       parse(ifs_spec(R"({"type": "ifs", "maps": [[[1,0,0],[0,1,0],[0,0,2]]]})"), options);
-  EXPECT_FALSE(ifs.ifs.is_affine());
+  EXPECT_FALSE(ifs.as<PieceJob>().scheme.is_affine());
 }
 
 TEST(Spec, UnreadableFile) {

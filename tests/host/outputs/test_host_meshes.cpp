@@ -57,30 +57,37 @@ std::string pieces_spec(const std::string& scheme, const std::string& pieces,
 TEST(PieceKindSpec, DefaultsByScheme) {
   EXPECT_EQ(
       parse(pieces_spec(R"({"type": "ifs", "preset": "sierpinski"})", R"([[[0,0],[1,0],[0,1]]])"))
+          .as<PieceJob>()
           .piece,
       PieceKind::Polygon);
   EXPECT_EQ(parse(pieces_spec(R"({"type": "bezier", "degree": 3})",
                               R"([[[0,0,0],[1,0,0],[0,1,0],[0,0,1]]])"))
+                .as<PieceJob>()
                 .piece,
             PieceKind::Polyline);  // 4 points in 3-D, but a Bezier curve's control polygon
-  EXPECT_EQ(parse(pieces_spec(kTetraMaps, kTetrahedron)).piece, PieceKind::Tetrahedron);
-  EXPECT_EQ(parse(pieces_spec(kTetraMaps, R"([[[0,0],[1,0],[1,1],[0,1]]])")).piece,
+  EXPECT_EQ(parse(pieces_spec(kTetraMaps, kTetrahedron)).as<PieceJob>().piece,
+            PieceKind::Tetrahedron);
+  EXPECT_EQ(parse(pieces_spec(kTetraMaps, R"([[[0,0],[1,0],[1,1],[0,1]]])")).as<PieceJob>().piece,
             PieceKind::Polygon);  // 4 points in the plane: a quadrilateral
-  EXPECT_EQ(parse_spec_file(kExamples + "sierpinski-tetrahedron.json").piece,
+  EXPECT_EQ(parse_spec_file(kExamples + "sierpinski-tetrahedron.json").as<PieceJob>().piece,
             PieceKind::Tetrahedron);
 }
 
 TEST(PieceKindSpec, TheSpecSaysWhatAPieceIs) {
-  EXPECT_EQ(parse(pieces_spec(kTetraMaps, kTetrahedron, R"(, "piece": "polygon")")).piece,
-            PieceKind::Polygon);
-  EXPECT_EQ(parse(pieces_spec(kTetraMaps, kTetrahedron, R"(, "piece": "polyline")")).piece,
-            PieceKind::Polyline);
+  EXPECT_EQ(
+      parse(pieces_spec(kTetraMaps, kTetrahedron, R"(, "piece": "polygon")")).as<PieceJob>().piece,
+      PieceKind::Polygon);
+  EXPECT_EQ(
+      parse(pieces_spec(kTetraMaps, kTetrahedron, R"(, "piece": "polyline")")).as<PieceJob>().piece,
+      PieceKind::Polyline);
   EXPECT_EQ(parse(pieces_spec(kTetraMaps, R"([[[0,0],[1,0],[1,1],[0,1]]])",
                               R"(, "piece": "tetrahedron")"))
+                .as<PieceJob>()
                 .piece,
             PieceKind::Tetrahedron);
   EXPECT_EQ(parse(pieces_spec(R"({"type": "bezier", "degree": 2})", R"([[[0,0],[1,2],[2,0]]])",
                               R"(, "piece": "polygon")"))
+                .as<PieceJob>()
                 .piece,
             PieceKind::Polygon);
   EXPECT_EQ(error_of(pieces_spec(R"({"type": "ifs", "preset": "sierpinski"})",
