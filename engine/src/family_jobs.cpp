@@ -116,18 +116,37 @@ ChunkRunner<F> chunk_runner(RefineBackend& backend, const typename F::Scheme& sc
   const Precision precision = backend.level_precision(options.precision);
   const KernelChoice choice{kernels.fuse, kernels.unroll, false, false};
   const KernelPolicy& policy = backend.policy();
-  runner.group = F::fused_group(scheme, input, kernels.fuse, policy);
-  runner.measure = [&scheme, precision, choice, &policy, limits](
+  runner.step_levels = F::step_levels(scheme, input, kernels.fuse, policy);
+  // The plan measured last, which the next refine of the same shape runs: a job that streams
+  // as one chunk, and runs of alike chunks (subtrees), are planned once. A plan does not depend
+  // on the memory it was measured within, only its check does.
+  struct Last {
+    std::optional<typename F::ShapeKey> shape;
+    int levels = -1;
+    std::shared_ptr<const typename F::Plan> plan;
+  };
+  auto last = std::make_shared<Last>();
+  runner.measure = [&scheme, precision, choice, &policy, limits, last](
                        const typename F::Batch& batch, int levels, std::uint64_t may_hold) {
     PlanLimits within = limits;
     within.memory = std::min(within.memory, may_hold);
-    return measure<F>(
-        [&] { return F::plan(scheme, batch, levels, precision, within, choice, policy); });
+    return measure<F>([&]() -> const typename F::Plan& {
+      last->plan.reset();  // one plan held at a time
+      last->plan = std::make_shared<const typename F::Plan>(
+          F::plan(scheme, batch, levels, precision, within, choice, policy));
+      last->shape = F::shape_key(batch);
+      last->levels = levels;
+      return *last->plan;
+    });
   };
-  runner.refine = [&backend, &scheme, precision, choice, &policy, limits](
+  runner.refine = [&backend, &scheme, precision, choice, &policy, limits, last](
                       const typename F::Batch& batch, int levels, typename F::Batch& out) {
-    auto plan = std::make_shared<const typename F::Plan>(
-        F::plan(scheme, batch, levels, precision, limits, choice, policy));
+    std::shared_ptr<const typename F::Plan> plan;
+    if (last->plan && last->levels == levels && *last->shape == F::shape_key(batch))
+      plan = last->plan;
+    else
+      plan = std::make_shared<const typename F::Plan>(
+          F::plan(scheme, batch, levels, precision, limits, choice, policy));
     const std::unique_ptr<PreparedRun> run = backend.prepare(scheme, plan, batch, false);
     run->run();
     run->read_last(out);

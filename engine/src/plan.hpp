@@ -126,20 +126,20 @@ struct MaskLevelPlan {
 struct MaskPlan {
   int dim = 2;
   int support = 0;  // the scheme's K
-  // steps[0] is one level. When levels are fused, groups of `group` levels counted from the
+  // steps[0] is one level. When levels are fused, groups of `step_levels` levels counted from the
   // last (L-G+1 .. L, L-2G+1 .. L-G, ...) are each made by one dispatch of the step of G
   // levels, and the first L mod G levels, if any, by the step of that many; the levels within a
   // group are never written or read. Chunks of a stream group the same levels
   // (plan_curve_stream sees to it by splitting a multiple of G levels from the last).
   std::vector<MaskStep> steps;
-  int group = 1;  // G: levels per dispatch (1: no fusion)
+  int step_levels = 1;  // G: the levels one step (one dispatch) makes (1: none fused)
   MaskWindow window;
   std::size_t scalar_bytes = 4;
   std::vector<MaskLevelPlan> levels;  // levels[0] is the input
   std::vector<std::uint32_t> closed;  // one flag per curve
   std::uint64_t device_bytes = 0;     // everything the job allocates on the device
   bool unrolled = false;              // the unrolled kernel (see unroll_mask_kernel)
-  bool fused() const { return group > 1; }
+  bool fused() const { return step_levels > 1; }
 };
 
 // Where the blocks of one curve of a level read and write, positions in the level buffers: the

@@ -76,7 +76,7 @@ CurvePart window_part(std::uint64_t curve, std::uint64_t n, bool closed, int sup
 
 CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
                                   const std::vector<std::uint8_t>& closed, int support, int levels,
-                                  std::uint64_t chunk_points, int group) {
+                                  std::uint64_t chunk_points, int step_levels) {
   if (chunk_points < 64)
     throw CapacityError("a chunk must hold at least 64 points, got " + std::to_string(chunk_points),
                         64);
@@ -92,7 +92,7 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
   // groups of levels as the whole job (MaskPlan::steps groups them from the last). Down, except
   // below G, where windows would then cover no level at all: up to G, whose 2^G <= 16 outputs
   // per point a chunk of at least 64 still holds.
-  const int g = std::max(1, std::min(group, levels));
+  const int g = std::max(1, std::min(step_levels, levels));
   if (below < levels && below % g != 0) {
     below = below < g ? g : below - below % g;
     grown = std::uint64_t{1} << below;

@@ -48,14 +48,14 @@ struct CurveStreamPlan {
 
 // Plans chunks of at most `chunk_points` outputs (at least 64) for curves of `sizes` points,
 // `closed` flags, a mask of `support` K, refined `levels` times; when split, a multiple of
-// min(group, levels) levels lies below the split level, so that chunks fuse the same groups of
-// levels as the whole job (MaskPlan::steps groups them from the last; `group` is its G).
+// min(step_levels, levels) levels lie below the split level, so that chunks fuse the same groups of
+// levels as the whole job (MaskPlan::steps groups them from the last; `step_levels` is its G).
 // Throws InputError when an open curve is too short to refine and CapacityError when
 // `chunk_points` is too small to hold the outputs of one point of the deepest split level there
 // can be.
 CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
                                   const std::vector<std::uint8_t>& closed, int support, int levels,
-                                  std::uint64_t chunk_points, int group = 1);
+                                  std::uint64_t chunk_points, int step_levels = 1);
 
 struct PieceChunk {
   std::uint64_t first = 0;  // the first piece of the split level

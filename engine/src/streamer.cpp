@@ -102,7 +102,7 @@ Attempt<F> attempt(const typename F::Scheme& scheme, const typename F::Batch& in
   Attempt<F> result;
   std::optional<typename F::StreamPlan> plan;
   try {  // the cut refuses chunks too small for one output of the deepest split level
-    plan = F::cut(scheme, input, levels, units, runner.group);
+    plan = F::cut(scheme, input, levels, units, runner.step_levels);
   } catch (const CapacityError& e) {
     result.refusal = {e.what(), e.needed_bytes()};
     return result;

@@ -44,14 +44,14 @@ struct Measured {
 // A family's job as the streamer runs it, on one backend: `refine` puts the last of `levels`
 // levels of a batch into `out` (reusing its storage where it can: a stream alternates two
 // result batches, so that chunk after chunk neither allocates nor fragments memory); `measure`
-// plans the same without running, within `may_hold` bytes. `group`: the levels one dispatch
+// plans the same without running, within `may_hold` bytes. `step_levels`: the levels one dispatch
 // makes at most, which a split keeps whole. Every chunk runs the whole job's kernels.
 template <typename F>
 struct ChunkRunner {
   std::function<void(const typename F::Batch& batch, int levels, typename F::Batch& out)> refine;
   std::function<Measured(const typename F::Batch& batch, int levels, std::uint64_t may_hold)>
       measure;
-  int group = 1;
+  int step_levels = 1;
 };
 
 // The runner of the same job with `levels` levels (its fusion and kernels depend on them), for

@@ -22,16 +22,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using subdiv::test::CliResult;
-using subdiv::test::curve_spec;
-using subdiv::test::kCubic;
-using subdiv::test::lines_of;
-using subdiv::test::names_in;
-using subdiv::test::read_file;
-using subdiv::test::run_cli;
-using subdiv::test::spawn_cli;
-using subdiv::test::temp_dir;
-using subdiv::test::write_file;
+using namespace subdiv::test;  // the shared support, test_support.hpp
 
 // The worked examples of docs/conventions.md, a_n = 10n, one level, on both backends.
 class WorkedExamples : public ::testing::TestWithParam<std::string> {};

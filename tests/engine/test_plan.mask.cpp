@@ -270,7 +270,7 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
       const MaskPlan plan = plan_mask(scheme, batch, L, Precision::F32, PlanLimits{}, true);
       const int G = mask_fusion_levels(scheme, dim);
       ASSERT_GE(G, 2);
-      EXPECT_EQ(plan.group, G);
+      EXPECT_EQ(plan.step_levels, G);
       const int r = L % G;
       for (int l = 0; l <= L; ++l) {
         SCOPED_TRACE("level " + std::to_string(l));
@@ -316,7 +316,7 @@ TEST(MaskPlan, FusedGroupsOfLevelsCountFromTheLast) {
       expect_chunks_cover(plan, PlanLimits{});
       // Fewer levels than G make one group.
       const MaskPlan two = plan_mask(scheme, batch, 2, Precision::F32, PlanLimits{}, true);
-      EXPECT_EQ(two.group, 2);
+      EXPECT_EQ(two.step_levels, 2);
       EXPECT_FALSE(two.levels[1].stored);
       EXPECT_EQ(two.levels[2].from, 0);
     }

@@ -133,10 +133,11 @@ JobSummary::Level Curves::stream_level(const Scheme& scheme, const Batch& batch,
 }
 
 Curves::StreamPlan Curves::cut(const Scheme& scheme, const Batch& batch, int levels,
-                               std::uint64_t chunk_points, int group) {
+                               std::uint64_t chunk_points, int step_levels) {
   std::vector<std::uint64_t> sizes(batch.curve_count());
   for (std::size_t c = 0; c < sizes.size(); ++c) sizes[c] = batch.curve_size(c);
-  return plan_curve_stream(sizes, batch.closed, scheme.support(), levels, chunk_points, group);
+  return plan_curve_stream(sizes, batch.closed, scheme.support(), levels, chunk_points,
+                           step_levels);
 }
 
 Curves::Batch Curves::split_shape(const StreamPlan& plan, const Batch& input) {
@@ -216,7 +217,7 @@ Curves::KernelTraits Curves::kernel_traits(const Scheme& scheme, const Batch& ba
   return traits;
 }
 
-int Curves::fused_group(const Scheme& scheme, const Batch& batch, bool fuse,
+int Curves::step_levels(const Scheme& scheme, const Batch& batch, bool fuse,
                         const KernelPolicy& policy) {
   return fuse ? mask_fusion_levels(scheme, batch.dim, policy) : 1;
 }

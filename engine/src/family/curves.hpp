@@ -49,6 +49,15 @@ struct Curves {
                    const PlanLimits& limits, const KernelChoice& choice,
                    const KernelPolicy& policy);
   static std::uint64_t device_bytes(const Plan& plan) { return plan.device_bytes; }
+  // What a plan depends on of a batch: its sizes and flags (a chunk's plan is reused for a
+  // chunk of the same shape).
+  struct ShapeKey {
+    int dim = 0;
+    std::vector<std::size_t> offsets;
+    std::vector<std::uint8_t> closed;
+    bool operator==(const ShapeKey&) const = default;
+  };
+  static ShapeKey shape_key(const Batch& batch) { return {batch.dim, batch.offsets, batch.closed}; }
   // One row of a summary from level `l` of a plan of the job held whole.
   static JobSummary::Level summary_level(const Plan& plan, std::size_t l);
   static std::uint64_t points(const Plan& plan, std::size_t l) { return plan.levels[l].points; }
@@ -64,7 +73,7 @@ struct Curves {
   static bool streamable(const RefineOptions& options) { return !options.all_levels; }
   // Streaming (stream_plan.hpp): chunks of at most `chunk_points` outputs.
   static StreamPlan cut(const Scheme& scheme, const Batch& batch, int levels,
-                        std::uint64_t chunk_points, int group);
+                        std::uint64_t chunk_points, int step_levels);
   static int split_level(const StreamPlan& plan) { return plan.split_level; }
   static std::size_t chunk_count(const StreamPlan& plan) { return plan.chunks.size(); }
   // The split level's sizes and flags, no coordinates (what chunks are measured from), and the
@@ -102,7 +111,7 @@ struct Curves {
   static KernelTraits kernel_traits(const Scheme& scheme, const Batch& batch,
                                     const RefineOptions& options, const KernelPolicy& policy);
   // The levels one dispatch makes at most, which a split keeps whole.
-  static int fused_group(const Scheme& scheme, const Batch& batch, bool fuse,
+  static int step_levels(const Scheme& scheme, const Batch& batch, bool fuse,
                          const KernelPolicy& policy);
 
   static std::vector<Batch> reference(const Scheme& scheme, const Batch& batch, int levels,

@@ -21,7 +21,7 @@
 //             input_bytes(batch), unit_scalars(batch), smallest_chunk, chunk_cap(points, batch)
 //   plan      plan(scheme, batch, levels, precision, limits, choice, policy) -> Plan
 //             device_bytes(plan), summary_levels(plan, ...)
-//   stream    cut(scheme, batch, levels, chunk_units, group) -> StreamPlan
+//   stream    cut(scheme, batch, levels, chunk_units, step_levels) -> StreamPlan
 //             split_shape, split_bytes, chunk_shape (sizes, for measuring), chunk_host_bytes,
 //             same_cost (chunks measured once per distinct shape), chunk_input (with the data),
 //             chunk_points, layout, deliver

@@ -176,7 +176,7 @@ Pieces::KernelTraits Pieces::kernel_traits(const Scheme& scheme, const Batch& ba
   return traits;
 }
 
-int Pieces::fused_group(const Scheme&, const Batch&, bool, const KernelPolicy&) { return 1; }
+int Pieces::step_levels(const Scheme&, const Batch&, bool, const KernelPolicy&) { return 1; }
 
 std::vector<Pieces::Batch> Pieces::reference(const Scheme& scheme, const Batch& batch, int levels,
                                              bool all_levels) {

@@ -47,6 +47,15 @@ struct Pieces {
                    const PlanLimits& limits, const KernelChoice& choice,
                    const KernelPolicy& policy);
   static std::uint64_t device_bytes(const Plan& plan) { return plan.device_bytes; }
+  // What a plan depends on of a batch: its shape and how many pieces.
+  struct ShapeKey {
+    int dim = 0, tuple_size = 0;
+    std::size_t scalars = 0;
+    bool operator==(const ShapeKey&) const = default;
+  };
+  static ShapeKey shape_key(const Batch& batch) {
+    return {batch.dim, batch.tuple_size, batch.coords.size()};
+  }
   // One row of a summary from level `l` of a plan of the job held whole.
   static JobSummary::Level summary_level(const Plan& plan, std::size_t l);
   static std::uint64_t points(const Plan& plan, std::size_t l) {
@@ -66,7 +75,7 @@ struct Pieces {
   }
   // Streaming (stream_plan.hpp): chunks of at most `chunk_pieces` output pieces.
   static StreamPlan cut(const Scheme& scheme, const Batch& batch, int levels,
-                        std::uint64_t chunk_pieces, int group);
+                        std::uint64_t chunk_pieces, int step_levels);
   static int split_level(const StreamPlan& plan) { return plan.split_level; }
   static std::size_t chunk_count(const StreamPlan& plan) { return plan.chunks.size(); }
   // The split level's shape, no coordinates, and the bytes it is held in from its run to the
@@ -102,7 +111,7 @@ struct Pieces {
                                     const RefineOptions& options, const KernelPolicy& policy);
   // The levels one dispatch makes at most (1, or 2 for fused pairs; streams below a split keep an
   // even number of levels on their own, plan_piece_stream).
-  static int fused_group(const Scheme& scheme, const Batch& batch, bool fuse,
+  static int step_levels(const Scheme& scheme, const Batch& batch, bool fuse,
                          const KernelPolicy& policy);
 
   static std::vector<Batch> reference(const Scheme& scheme, const Batch& batch, int levels,

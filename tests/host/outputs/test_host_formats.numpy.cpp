@@ -33,11 +33,7 @@ namespace {
 
 using namespace formats_test;
 namespace fs = std::filesystem;
-using subdiv::test::python_in;
-using subdiv::test::PythonOutput;
-using subdiv::test::read_file;
-using subdiv::test::temp_dir;
-using subdiv::test::write_file;
+using namespace subdiv::test;  // the shared support, test_support.hpp
 
 // --- NumPy as the independent reader and writer -----------------------------------------------
 
