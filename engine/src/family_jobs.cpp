@@ -96,7 +96,7 @@ StreamMemory stream_memory(const RefineOptions& options, std::uint64_t held, con
   StreamMemory memory;
   memory.limit = options.memory_limit.value_or(~std::uint64_t{0} >> 2);
   // A given limit keeps 1/8 of itself and 4 MiB (at most half of it) for the process's
-  // working memory beside the job's data; measured on lavapipe (tests/test_cli_stream.cpp).
+  // working memory beside the job's data; measured on lavapipe (tests/cli/test_cli_stream.cpp).
   if (options.memory_limit) memory.reserve = limit_reserve(memory.limit);
   memory.limited = options.memory_limit.has_value();
   memory.held = held;
