@@ -187,6 +187,7 @@ KernelChoice FamilyJobs<F>::whole_choice(const Scheme& scheme, const Batch& batc
       backend_.on_device() && F::fuse(scheme, batch, options, backend_.policy(), repeated, true);
   choice.all_levels = options.all_levels;
   choice.indexed = options.indexed;
+  if (repeated) choice.unroll = F::repeated_unroll(scheme, batch, options, backend_.policy());
   return choice;
 }
 

@@ -20,6 +20,9 @@ struct KernelPolicy {
   // Mask jobs whose outputs over all levels reach this get the unrolled kernel (masks short
   // enough for it); smaller ones the plain kernel, whose compile is cheap.
   std::uint64_t unroll_from = kOwnPipelineFrom;
+  // The same for a job prepared to run many times, which earns its compile back over its runs:
+  // the built-in threshold (or the setting) even where wisdom measured another for one-off jobs.
+  std::uint64_t repeated_unroll_from = kOwnPipelineFrom;
   int most_fused_levels = 4;  // mask levels one dispatch may make (1: none fused)
   bool fuse_ifs = true;       // whether pairs of IFS levels may be made in one dispatch
   // Whether a one-off job (not prepared to run many times) fuses levels: forced on or off, or

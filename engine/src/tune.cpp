@@ -1,6 +1,7 @@
 #include "subdiv/tune.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <memory>
 #include <random>
 
@@ -49,6 +50,53 @@ PieceBatch tuning_pieces() {
   return batch;
 }
 
+// 128 open curves of 256 points: 2^20 outputs over four levels of a cubic.
+CurveBatch fusion_curves() {
+  CurveBatch batch = tuning_curves();
+  CurveBatch small;
+  small.dim = batch.dim;
+  for (std::size_t c = 0; c < batch.curve_count(); ++c) {
+    const std::span<const double> curve = batch.curve(c);
+    small.add_curve(std::vector<double>(curve.begin(), curve.begin() + 2 * 256), false);
+  }
+  return small;
+}
+
+enum class Toggle { Unroll, Fuse };
+
+// A job prepared in a backend of its own (no pipeline cache: its compile counts) with the
+// kernel toggled off and on; the prepare time's difference is the compile, the run's the gain.
+TuneResult::Threshold threshold(RefinerOptions options, Settings settings, const MaskScheme& scheme,
+                                const CurveBatch& batch, int levels, Toggle toggle) {
+  options.pipeline_cache_dir = "-";
+  RefineOptions job;
+  job.levels = levels;
+  double prepare_ms[2] = {0, 0}, run_ms[2] = {0, 0};
+  for (int on = 0; on < 2; ++on) {
+    if (toggle == Toggle::Unroll) {
+      settings.unroll_from = on ? 0 : ~std::uint64_t{0} >> 2;
+      settings.fuse_masks = false;
+    } else {
+      settings.unroll_from = 0;
+      settings.fuse_masks = on != 0;
+    }
+    vk::VulkanBackend backend(options, settings);
+    const auto start = std::chrono::steady_clock::now();
+    auto prepared = FamilyJobs<Curves>(backend).prepare(scheme, batch, job, true);
+    prepare_ms[on] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    run_ms[on] = median_ms(*prepared.run);
+  }
+  double points = 0;  // outputs over all levels
+  for (int l = 1; l <= levels; ++l) points += Curves::outputs(scheme, batch, l);
+  TuneResult::Threshold t;
+  t.compile_ms = std::max(0.0, prepare_ms[1] - prepare_ms[0]);
+  t.saved_ns_per_point = (run_ms[0] - run_ms[1]) * 1e6 / points;
+  const double from = t.saved_ns_per_point > 0 ? t.compile_ms * 1e6 / t.saved_ns_per_point : 0x1p62;
+  t.from = static_cast<std::uint64_t>(std::clamp(from, 4096.0, 0x1p62));
+  return t;
+}
+
 }  // namespace
 
 TuneResult tune(const RefinerOptions& options) {
@@ -92,6 +140,15 @@ TuneResult tune(const RefinerOptions& options) {
   }
   result.device = device.name;
   vk::Wisdom wisdom;
+  for (const TuneResult::Variant& v : result.variants)
+    if (v.name == result.chosen) {
+      settings.words64 = v.words64;
+      settings.texel_input = v.texel_input;
+    }
+  result.unroll = threshold(options, settings, cubic, curves, 1, Toggle::Unroll);
+  result.fuse = threshold(options, settings, cubic, fusion_curves(), 4, Toggle::Fuse);
+  wisdom.unroll_from = result.unroll.from;
+  wisdom.fuse_masks_from = result.fuse.from;
   for (const TuneResult::Variant& v : result.variants) {
     char line[96];
     std::snprintf(line, sizeof line, "%s%s %.2f+%.2f ms", wisdom.measured.empty() ? "" : ", ",

@@ -59,7 +59,6 @@ IfsScheme ifs_of(const BenchCase& c);
 CurveBatch curves_of(const BenchCase& c, bool quick);
 PieceBatch pieces_of(const BenchCase& c, bool quick);
 
-
 // Points of every curve of `input` after `level` levels, and the logical bytes of the job:
 // every level reads the previous level and writes its own (`scalar` bytes a coordinate).
 std::uint64_t mask_points(const CurveBatch& input, int support, int level);

@@ -15,6 +15,13 @@ int run_tune(const TuneCommand& command, std::FILE* out) {
   for (const TuneResult::Variant& v : result.variants)
     std::fprintf(out, "%-13s %13.2f ms %13.2f ms%s\n", v.name.c_str(), v.mask_ms, v.ifs_ms,
                  v.name == result.chosen ? "   fastest" : "");
+  const auto threshold = [&](const char* what, const TuneResult::Threshold& t) {
+    std::fprintf(out, "%s: compiling %.1f ms, saving %.3f ns a point: from %llu points\n", what,
+                 t.compile_ms, t.saved_ns_per_point, static_cast<unsigned long long>(t.from));
+  };
+  std::fprintf(out, "\n");
+  threshold("unrolled mask kernel", result.unroll);
+  threshold("fused mask levels", result.fuse);
   if (result.wisdom_file.empty())
     std::fprintf(out, "\nno cache folder (set XDG_CACHE_HOME or HOME): nothing kept\n");
   else

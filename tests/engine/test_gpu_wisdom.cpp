@@ -51,6 +51,15 @@ TEST(Wisdom, TuneKeepsTheFastestVariantAndARefinerTakesIt) {
   EXPECT_EQ(result.chosen, fastest);
   ASSERT_TRUE(std::filesystem::exists(result.wisdom_file)) << result.wisdom_file;
   EXPECT_THAT(read_file(result.wisdom_file), HasSubstr("device = " + result.device));
+  // The thresholds: what a compile costs over what it saves a point, kept with the variants.
+  for (const TuneResult::Threshold& t : {result.unroll, result.fuse}) {
+    EXPECT_GE(t.compile_ms, 0);
+    EXPECT_GE(t.from, 4096u);
+  }
+  EXPECT_THAT(read_file(result.wisdom_file),
+              HasSubstr("unroll_from = " + std::to_string(result.unroll.from)));
+  EXPECT_THAT(read_file(result.wisdom_file),
+              HasSubstr("fuse_masks_from = " + std::to_string(result.fuse.from)));
 
   const Refiner tuned(validated_in(cache));
   EXPECT_THAT(tuned.kernel_policy(), HasSubstr("(wisdom " + result.wisdom_file));
@@ -97,6 +106,7 @@ TEST(Wisdom, TheCliTunesAndTheBenchSaysWhatItUses) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("variant"));
   EXPECT_THAT(r.out, HasSubstr("fastest"));
+  EXPECT_THAT(r.out, HasSubstr("unrolled mask kernel: compiling "));
   EXPECT_THAT(r.out, HasSubstr("kept: " + (home / "subdiv").string() + "/wisdom-"));
 }
 

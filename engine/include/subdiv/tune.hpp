@@ -3,6 +3,7 @@
 // host processor takes it (SUBDIV_TUNE=0 ignores it). Every variant computes the same bits.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,14 @@ struct TuneResult {
   std::string device, host;
   std::vector<Variant> variants;  // those the device has, in the order measured
   std::string chosen;             // the fastest over both jobs
-  std::string wisdom_file;        // where it was kept; "" when there is no cache folder
+  // With the chosen variant: what compiling the unrolled and the fused mask kernels cost, what
+  // they save a point, and the job sizes (output points over all levels) from which they pay.
+  struct Threshold {
+    double compile_ms = 0, saved_ns_per_point = 0;
+    std::uint64_t from = 0;  // kept in the wisdom; 2^62 when it never pays
+  };
+  Threshold unroll, fuse;
+  std::string wisdom_file;  // where it was kept; "" when there is no cache folder
 };
 
 // Measures every variant the device offers (a few seconds on lavapipe, most of it compiling)

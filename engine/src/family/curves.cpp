@@ -217,6 +217,15 @@ Curves::KernelTraits Curves::kernel_traits(const Scheme& scheme, const Batch& ba
   return traits;
 }
 
+std::optional<bool> Curves::repeated_unroll(const Scheme& scheme, const Batch& batch,
+                                            const RefineOptions& options,
+                                            const KernelPolicy& policy) {
+  KernelPolicy repeated = policy;
+  repeated.unroll_from = policy.repeated_unroll_from;
+  return unroll_mask_kernel(scheme.support(), outputs_over_levels(scheme, batch, options.levels),
+                            repeated);
+}
+
 int Curves::step_levels(const Scheme& scheme, const Batch& batch, bool fuse,
                         const KernelPolicy& policy) {
   return fuse ? mask_fusion_levels(scheme, batch.dim, policy) : 1;

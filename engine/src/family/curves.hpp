@@ -110,6 +110,10 @@ struct Curves {
   };
   static KernelTraits kernel_traits(const Scheme& scheme, const Batch& batch,
                                     const RefineOptions& options, const KernelPolicy& policy);
+  // A job prepared to run many times: the unrolled kernel from the policy's threshold for such.
+  static std::optional<bool> repeated_unroll(const Scheme& scheme, const Batch& batch,
+                                             const RefineOptions& options,
+                                             const KernelPolicy& policy);
   // The levels one dispatch makes at most, which a split keeps whole.
   static int step_levels(const Scheme& scheme, const Batch& batch, bool fuse,
                          const KernelPolicy& policy);

@@ -109,6 +109,11 @@ struct Pieces {
   };
   static KernelTraits kernel_traits(const Scheme& scheme, const Batch& batch,
                                     const RefineOptions& options, const KernelPolicy& policy);
+  // A job prepared to run many times: the plan's own choice (the unrolled kernel where it fits).
+  static std::optional<bool> repeated_unroll(const Scheme&, const Batch&, const RefineOptions&,
+                                             const KernelPolicy&) {
+    return std::nullopt;
+  }
   // The levels one dispatch makes at most (1, or 2 for fused pairs; streams below a split keep an
   // even number of levels on their own, plan_piece_stream).
   static int step_levels(const Scheme& scheme, const Batch& batch, bool fuse,

@@ -20,6 +20,10 @@ KernelPolicy device_policy(const DeviceInfo& device, const Settings& settings,
   policy.texel_input =
       policy.words64 && device.texel_input && texels && settings.texel_input != false;
   policy.fuse_masks_from = cpu ? kFuseMasksFrom : 0;
+  // Measured thresholds replace the defaults; a setting still forces its choice.
+  if (wisdom && wisdom->unroll_from && !settings.unroll_from)
+    policy.unroll_from = *wisdom->unroll_from;
+  if (wisdom && wisdom->fuse_masks_from) policy.fuse_masks_from = *wisdom->fuse_masks_from;
   policy.fuse_ifs_from = cpu ? kFuseIfsFrom : 0;
   return policy;
 }

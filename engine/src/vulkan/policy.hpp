@@ -15,8 +15,9 @@ namespace subdiv::vk {
 //   for all lanes at once);
 // - a one-off job fuses levels on a CPU device only once it is large enough to earn back the
 //   fused pipeline's compile, which lavapipe does in every process; GPUs always fuse.
-// `wisdom`, when kept for this device, driver and host, replaces the first two by what was
-// measured fastest there. The settings force any of these for comparisons.
+// `wisdom`, when kept for this device, driver and host, replaces the access variants by what was
+// measured fastest there, and the unroll and mask fusion thresholds by the measured ones. The
+// settings force any of these for comparisons.
 KernelPolicy device_policy(const DeviceInfo& device, const Settings& settings,
                            const Wisdom* wisdom = nullptr);
 

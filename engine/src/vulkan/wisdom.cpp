@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -80,6 +81,13 @@ std::optional<Wisdom> load_wisdom(const std::string& cache_dir, const DeviceInfo
   };
   if (!flag("words64", w.words64) || !flag("texel_input", w.texel_input)) return std::nullopt;
   w.measured = fields["measured"];
+  const auto size = [&](const char* key, std::optional<std::uint64_t>& value) {
+    const std::string& text = fields[key];
+    if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return;
+    value = std::strtoull(text.c_str(), nullptr, 10);
+  };
+  size("unroll_from", w.unroll_from);
+  size("fuse_masks_from", w.fuse_masks_from);
   return w;
 }
 
@@ -97,6 +105,8 @@ void save_wisdom(const std::string& cache_dir, const Wisdom& wisdom, const Devic
         << "words64 = " << (wisdom.words64 ? 1 : 0) << "\n"
         << "texel_input = " << (wisdom.texel_input ? 1 : 0) << "\n"
         << "measured = " << one_line(wisdom.measured) << "\n";
+    if (wisdom.unroll_from) out << "unroll_from = " << *wisdom.unroll_from << "\n";
+    if (wisdom.fuse_masks_from) out << "fuse_masks_from = " << *wisdom.fuse_masks_from << "\n";
     if (!out.flush()) throw DeviceError("wisdom: cannot write " + temporary);
   }
   std::filesystem::rename(temporary, path, error);

@@ -4,6 +4,7 @@
 // wisdom changes speed alone.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -19,6 +20,9 @@ struct Wisdom {
   // texels (shaders/words.glsl).
   bool words64 = false;
   bool texel_input = false;
+  // The job sizes (output points over all levels) from which a one-off mask job earns back the
+  // compile of the unrolled kernel, and of the fused one: compile time over time saved a point.
+  std::optional<std::uint64_t> unroll_from, fuse_masks_from;
   std::string measured;  // one line: the variants and their speeds, for reports
 };
 
