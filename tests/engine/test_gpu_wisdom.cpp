@@ -100,7 +100,7 @@ TEST(Wisdom, TheChosenVariantComputesTheDefaultsBits) {
             defaults.refine(MaskScheme::bspline(3), input, options).last().coords);
 }
 
-TEST(Wisdom, TheCliTunesAndTheBenchSaysWhatItUses) {
+TEST(Wisdom, TheCliTunesAndSaysWhatItKept) {
   const std::filesystem::path home = temp_dir();
   const CliResult r = run_cli({"tune"}, {}, {"XDG_CACHE_HOME=" + home.string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
