@@ -117,40 +117,31 @@ ChunkRunner<F> chunk_runner(RefineBackend& backend, const typename F::Scheme& sc
   const KernelChoice choice{kernels.fuse, kernels.unroll, false, false};
   const KernelPolicy& policy = backend.policy();
   runner.step_levels = F::step_levels(scheme, input, kernels.fuse, policy);
-  // The plan measured last, which the next refine of the same shape runs: a job that streams
-  // as one chunk, and runs of alike chunks (subtrees), are planned once. A plan does not depend
-  // on the memory it was measured within, only its check does.
-  struct Last {
-    std::optional<typename F::ShapeKey> shape;
-    int levels = -1;
-    std::shared_ptr<const typename F::Plan> plan;
-  };
-  auto last = std::make_shared<Last>();
-  runner.measure = [&scheme, precision, choice, &policy, limits, last](
+  runner.measure = [&scheme, precision, choice, &policy, limits](
                        const typename F::Batch& batch, int levels, std::uint64_t may_hold) {
     PlanLimits within = limits;
     within.memory = std::min(within.memory, may_hold);
-    return measure<F>([&]() -> const typename F::Plan& {
-      last->plan.reset();  // one plan held at a time
-      last->plan = std::make_shared<const typename F::Plan>(
+    MeasuredPlan<F> result;
+    result.measured = measure<F>([&]() -> const typename F::Plan& {
+      result.plan = std::make_shared<const typename F::Plan>(
           F::plan(scheme, batch, levels, precision, within, choice, policy));
-      last->shape = F::shape_key(batch);
-      last->levels = levels;
-      return *last->plan;
+      return *result.plan;
     });
+    return result;
   };
-  runner.refine = [&backend, &scheme, precision, choice, &policy, limits, last](
-                      const typename F::Batch& batch, int levels, typename F::Batch& out) {
-    std::shared_ptr<const typename F::Plan> plan;
-    if (last->plan && last->levels == levels && *last->shape == F::shape_key(batch))
-      plan = last->plan;
-    else
+  // A kept plan was made within less memory than `limits` allow; it runs as it is, since a plan
+  // does not depend on the memory it was measured within, only its check does.
+  runner.refine = [&backend, &scheme, precision, choice, &policy, limits](
+                      const typename F::Batch& batch, int levels,
+                      typename ChunkRunner<F>::PlanPtr plan, typename F::Batch& out) {
+    if (!plan)
       plan = std::make_shared<const typename F::Plan>(
           F::plan(scheme, batch, levels, precision, limits, choice, policy));
-    const std::unique_ptr<PreparedRun> run = backend.prepare(scheme, plan, batch, false);
+    const std::unique_ptr<PreparedRun> run = backend.prepare(scheme, std::move(plan), batch, false);
     run->run();
     run->read_last(out);
   };
+  runner.plan_bytes = [](const typename F::Plan& plan) { return F::plan_host_bytes(plan); };
   return runner;
 }
 
@@ -266,12 +257,12 @@ StreamReport FamilyJobs<F>::stream(const Scheme& scheme, const Batch& batch,
     return chunk_runner<F>(backend_, scheme, batch, at, kernels(scheme, batch, at, held, true),
                            limits(at));
   };
-  const PlannedStream<F> planned =
+  PlannedStream<F> planned =
       plan_stream<F>(scheme, batch, options.levels, memory, runner, runner_at);
   const MemoryReuse reuse(backend_);
   RangeCheckingSink checked(sink, options.levels, options.precision,
                             first_overflow_level(scheme, batch, options.levels, options.precision));
-  return run_stream<F>(planned.plan, batch, options.levels, runner, checked);
+  return run_stream<F>(std::move(planned), batch, options.levels, runner, checked);
 }
 
 template <typename F>
@@ -318,9 +309,19 @@ JobSummary FamilyJobs<F>::summarize(const Scheme& scheme, const Batch& batch,
   const StreamPeak peak = planned ? planned->peak : StreamPeak{};
   JobSummary summary;
   summary.device = backend_.device_name();
+  // The plans the stream measured where it kept them, else made here.
+  const auto plan_of = [&](const std::shared_ptr<const typename F::Plan>& kept,
+                           const typename F::Batch& shape, int levels) {
+    return kept ? kept
+                : std::make_shared<const typename F::Plan>(
+                      F::plan(scheme, shape, levels, precision, limits(options), choice, policy));
+  };
+  const auto first_kept = [&]() {
+    return planned && !planned->chunk_plans.empty() ? planned->chunk_plans.front() : nullptr;
+  };
   if (!planned || planned->whole()) {
-    const typename F::Plan plan =
-        F::plan(scheme, batch, options.levels, precision, limits(options), choice, policy);
+    const auto held_plan = plan_of(first_kept(), batch, options.levels);
+    const typename F::Plan& plan = *held_plan;
     summary.device_bytes = F::device_bytes(plan);
     summary.kernel = backend_.kernel_name(plan);
     std::uint64_t results = 0;  // the levels returned, in doubles
@@ -353,13 +354,11 @@ JobSummary FamilyJobs<F>::summarize(const Scheme& scheme, const Batch& batch,
       summary.levels.push_back(level);
     }
     if (backend_.on_device()) {  // the dispatches of the split level's job and the first chunk's
-      if (split > 0)
-        count_dispatches(F::plan(scheme, batch, split, precision, limits(options), choice, policy),
-                         0, summary);
+      if (split > 0) count_dispatches(*plan_of(planned->split_plan, batch, split), 0, summary);
       const typename F::Batch first =
           F::chunk_shape(cut, cut.chunks.front(), F::split_shape(cut, batch));
-      const typename F::Plan chunk = F::plan(scheme, first, options.levels - split, precision,
-                                             limits(options), choice, policy);
+      const auto chunk_plan = plan_of(first_kept(), first, options.levels - split);
+      const typename F::Plan& chunk = *chunk_plan;
       summary.kernel = backend_.kernel_name(chunk);
       count_dispatches(chunk, split, summary);
     }

@@ -51,48 +51,90 @@ std::uint64_t first_guess(const StreamMemory& memory, std::uint64_t used,
   return std::max<std::uint64_t>(std::min(units, std::max<std::uint64_t>(total, 1)), 1);
 }
 
-// The peak of `plan`: the split level's job, then each chunk's (those of the same cost once),
-// each measured within what the others leave.
+// Keeps the measured plans for their runs, in order, while they fit in what the peak leaves of
+// the memory: holding them never takes the job past its limit.
 template <typename F>
-std::optional<StreamPeak> peak_of(const typename F::StreamPlan& plan,
-                                  const typename F::Batch& input, int levels,
-                                  const StreamMemory& memory, const ChunkRunner<F>& runner,
-                                  Refusal& refusal) {
+void keep_plans(PlannedStream<F>& planned,
+                std::vector<std::shared_ptr<const typename F::Plan>> plans,
+                std::shared_ptr<const typename F::Plan> split_plan, const StreamMemory& memory,
+                const ChunkRunner<F>& runner) {
+  const std::uint64_t left =
+      memory.budget() > planned.peak.total ? memory.budget() - planned.peak.total : 0;
+  std::uint64_t room = std::min(left, kKeptPlanBytes);
+  const auto keep = [&](const std::shared_ptr<const typename F::Plan>& plan,
+                        const typename F::Plan* previous) {
+    if (!plan) return false;
+    if (plan.get() == previous) return true;  // one plan for a run of alike chunks
+    const std::uint64_t bytes = runner.plan_bytes(*plan);
+    if (bytes > room) return false;
+    room -= bytes;
+    return true;
+  };
+  if (keep(split_plan, nullptr)) planned.split_plan = std::move(split_plan);
+  planned.chunk_plans.resize(plans.size());
+  const typename F::Plan* previous = nullptr;
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    if (!keep(plans[i], previous)) break;  // in order: a later plan would be held longer
+    previous = plans[i].get();
+    planned.chunk_plans[i] = std::move(plans[i]);
+  }
+}
+
+// The peak of the stream plan: the split level's job, then each chunk's (those of the same cost
+// once), each measured within what the others leave; the plans measured are kept for the run
+// where they fit.
+template <typename F>
+bool measure_stream(PlannedStream<F>& planned, const typename F::Batch& input, int levels,
+                    const StreamMemory& memory, const ChunkRunner<F>& runner, Refusal& refusal) {
+  using PlanPtr = std::shared_ptr<const typename F::Plan>;
+  const typename F::StreamPlan& plan = planned.plan;
   const std::uint64_t held = memory.held + F::input_bytes(input);
   const typename F::Batch split = F::split_shape(plan, input);
   std::uint64_t split_bytes = 0;
   StreamPeak peak{held, 0};
+  PlanPtr measured;  // the plan of the last measure
   const auto measure = [&](const typename F::Batch& batch, int l, std::uint64_t may_hold) {
-    const Measured m = runner.measure(batch, l, may_hold);
-    if (!m.fits()) refusal = {*m.refusal, m.needed};
-    return m.fits() ? std::optional<std::uint64_t>(m.bytes) : std::nullopt;
+    MeasuredPlan<F> m = runner.measure(batch, l, may_hold);
+    if (!m.measured.fits()) refusal = {*m.measured.refusal, m.measured.needed};
+    measured = std::move(m.plan);
+    return m.measured.fits() ? std::optional<std::uint64_t>(m.measured.bytes) : std::nullopt;
   };
   const int split_level = F::split_level(plan);
+  PlanPtr split_plan;
   if (split_level > 0) {
     // The split level is held as a batch of doubles from its run to the last chunk.
     split_bytes = F::split_bytes(plan, split);
     const auto may_hold = remaining(memory, held + split_bytes, "the split level", refusal);
-    if (!may_hold) return std::nullopt;
+    if (!may_hold) return false;
     const auto device = measure(input, split_level, *may_hold);
-    if (!device) return std::nullopt;
+    if (!device) return false;
+    split_plan = std::move(measured);
     peak.device = *device;
     peak.total = held + split_bytes + peak.device;
   }
   const int below = levels - split_level;
+  std::vector<PlanPtr> plans(plan.chunks.size());
   const typename F::Chunk* last = nullptr;
-  for (const typename F::Chunk& chunk : plan.chunks) {
-    if (last && F::same_cost(*last, chunk)) continue;
+  for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
+    const typename F::Chunk& chunk = plan.chunks[i];
+    if (last && F::same_cost(*last, chunk)) {  // the same shape: the same plan
+      plans[i] = plans[i - 1];
+      continue;
+    }
     last = &chunk;
     const typename F::Batch batch = F::chunk_shape(plan, chunk, split);
     const std::uint64_t host = F::chunk_host_bytes(plan, chunk, batch, below);
     const auto may_hold = remaining(memory, held + split_bytes + host, "a chunk", refusal);
-    if (!may_hold) return std::nullopt;
+    if (!may_hold) return false;
     const auto device = measure(batch, below, *may_hold);
-    if (!device) return std::nullopt;
+    if (!device) return false;
+    plans[i] = std::move(measured);
     peak.device = std::max(peak.device, *device);
     peak.total = std::max(peak.total, held + split_bytes + host + *device);
   }
-  return peak;
+  planned.peak = peak;
+  keep_plans<F>(planned, std::move(plans), std::move(split_plan), memory, runner);
+  return true;
 }
 
 // The job cut into chunks of `units` outputs at most, measured.
@@ -100,15 +142,15 @@ template <typename F>
 Attempt<F> attempt(const typename F::Scheme& scheme, const typename F::Batch& input, int levels,
                    const StreamMemory& memory, const ChunkRunner<F>& runner, std::uint64_t units) {
   Attempt<F> result;
-  std::optional<typename F::StreamPlan> plan;
+  PlannedStream<F> planned;
   try {  // the cut refuses chunks too small for one output of the deepest split level
-    plan = F::cut(scheme, input, levels, units, runner.step_levels);
+    planned.plan = F::cut(scheme, input, levels, units, runner.step_levels);
   } catch (const CapacityError& e) {
     result.refusal = {e.what(), e.needed_bytes()};
     return result;
   }
-  if (const auto peak = peak_of<F>(*plan, input, levels, memory, runner, result.refusal))
-    result.planned = PlannedStream<F>{std::move(*plan), *peak};
+  if (measure_stream<F>(planned, input, levels, memory, runner, result.refusal))
+    result.planned = std::move(planned);
   return result;
 }
 
@@ -207,16 +249,18 @@ PlannedStream<F> plan_stream(const typename F::Scheme& scheme, const typename F:
 }
 
 template <typename F>
-StreamReport run_stream(const typename F::StreamPlan& plan, const typename F::Batch& input,
-                        int levels, const ChunkRunner<F>& runner, ResultSink& sink) {
+StreamReport run_stream(PlannedStream<F> planned, const typename F::Batch& input, int levels,
+                        const ChunkRunner<F>& runner, ResultSink& sink) {
   const auto start = std::chrono::steady_clock::now();
+  const typename F::StreamPlan& plan = planned.plan;
   const std::size_t total = F::chunk_count(plan);
   sink.begin(F::layout(plan, input));
   sink.chunk_done(0, total);  // the totals before the first chunk
 
   const int split_level = F::split_level(plan);
   typename F::Batch refined_split;
-  if (split_level > 0) runner.refine(input, split_level, refined_split);
+  if (split_level > 0)
+    runner.refine(input, split_level, std::move(planned.split_plan), refined_split);
   const typename F::Batch& split = split_level > 0 ? refined_split : input;
   const int below = levels - split_level;
 
@@ -224,9 +268,12 @@ StreamReport run_stream(const typename F::StreamPlan& plan, const typename F::Ba
   report.split_level = split_level;
   typename F::Batch results[2];  // one is written while the next chunk is refined into the other
   Writer writer;
-  for (const typename F::Chunk& chunk : plan.chunks) {
+  for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
+    const typename F::Chunk& chunk = plan.chunks[i];
     typename F::Batch* result = &results[report.chunks % 2];
-    runner.refine(F::chunk_input(plan, chunk, split), below, *result);
+    std::shared_ptr<const typename F::Plan> kept;
+    if (i < planned.chunk_plans.size()) kept = std::move(planned.chunk_plans[i]);
+    runner.refine(F::chunk_input(plan, chunk, split), below, std::move(kept), *result);
     report.peak_chunk_points =
         std::max(report.peak_chunk_points, F::chunk_points(plan, chunk, input));
     ++report.chunks;
@@ -245,7 +292,7 @@ StreamReport run_stream(const typename F::StreamPlan& plan, const typename F::Ba
   template PlannedStream<F> plan_stream<F>(const F::Scheme&, const F::Batch&, int,     \
                                            const StreamMemory&, const ChunkRunner<F>&, \
                                            const RunnerAt<F>&);                        \
-  template StreamReport run_stream<F>(const F::StreamPlan&, const F::Batch&, int,      \
+  template StreamReport run_stream<F>(PlannedStream<F>, const F::Batch&, int,          \
                                       const ChunkRunner<F>&, ResultSink&);
 SUBDIV_STREAMER(Curves)
 SUBDIV_STREAMER(Pieces)

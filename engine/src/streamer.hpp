@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "subdiv/stream.hpp"
 #include "subdiv/types.hpp"
@@ -41,16 +43,29 @@ struct Measured {
   bool fits() const { return !refusal; }
 };
 
-// A family's job as the streamer runs it, on one backend: `refine` puts the last of `levels`
-// levels of a batch into `out` (reusing its storage where it can: a stream alternates two
-// result batches, so that chunk after chunk neither allocates nor fragments memory); `measure`
-// plans the same without running, within `may_hold` bytes. `step_levels`: the levels one dispatch
-// makes at most, which a split keeps whole. Every chunk runs the whole job's kernels.
+// A plan measured for a batch, kept to run that batch: a chunk is planned once.
+template <typename F>
+struct MeasuredPlan {
+  Measured measured;
+  std::shared_ptr<const typename F::Plan> plan;  // set when it fits
+};
+
+// A family's job as the streamer runs it, on one backend: `measure` plans a batch of `levels`
+// levels without running it, within `may_hold` bytes; `refine` puts the last level of a batch
+// into `out` (reusing its storage where it can: a stream alternates two result batches, so
+// that chunk after chunk neither allocates nor fragments memory), running the plan measured
+// for it, or planning it there when none was kept. `step_levels`: the levels one dispatch makes
+// at most, which a split keeps whole. Every chunk runs the whole job's kernels.
 template <typename F>
 struct ChunkRunner {
-  std::function<void(const typename F::Batch& batch, int levels, typename F::Batch& out)> refine;
-  std::function<Measured(const typename F::Batch& batch, int levels, std::uint64_t may_hold)>
+  using PlanPtr = std::shared_ptr<const typename F::Plan>;
+  std::function<MeasuredPlan<F>(const typename F::Batch& batch, int levels, std::uint64_t may_hold)>
       measure;
+  std::function<void(const typename F::Batch& batch, int levels, PlanPtr plan,
+                     typename F::Batch& out)>
+      refine;
+  // The host bytes a plan takes while it is kept for its chunk.
+  std::function<std::uint64_t(const typename F::Plan& plan)> plan_bytes;
   int step_levels = 1;
 };
 
@@ -73,6 +88,11 @@ template <typename F>
 struct PlannedStream {
   typename F::StreamPlan plan;
   StreamPeak peak;
+  // The plans measured for the split level and for each chunk, kept to run them while they fit
+  // in what the peak leaves of the memory (and kKeptPlanBytes); an empty one is planned again
+  // when its chunk runs.
+  std::shared_ptr<const typename F::Plan> split_plan;
+  std::vector<std::shared_ptr<const typename F::Plan>> chunk_plans;
   bool whole() const { return F::chunk_count(plan) <= 1 && F::split_level(plan) == 0; }
 };
 template <typename F>
@@ -80,9 +100,14 @@ PlannedStream<F> plan_stream(const typename F::Scheme& scheme, const typename F:
                              int levels, const StreamMemory& memory, const ChunkRunner<F>& runner,
                              const RunnerAt<F>& runner_at = {});
 
+// The most host memory the measured plans of a stream are kept in for their chunks: beyond it
+// (streams of millions of curves), a chunk is planned again when it runs.
+constexpr std::uint64_t kKeptPlanBytes = std::uint64_t{64} << 20;
+
 // Runs a planned stream: the split level, then every chunk, the last level to `sink` in order.
+// Each kept plan is released once its chunk has run.
 template <typename F>
-StreamReport run_stream(const typename F::StreamPlan& plan, const typename F::Batch& input,
-                        int levels, const ChunkRunner<F>& runner, ResultSink& sink);
+StreamReport run_stream(PlannedStream<F> planned, const typename F::Batch& input, int levels,
+                        const ChunkRunner<F>& runner, ResultSink& sink);
 
 }  // namespace subdiv

@@ -149,6 +149,16 @@ std::uint64_t Curves::split_bytes(const StreamPlan&, const Batch& split) {
          batch_bytes(split);
 }
 
+std::uint64_t Curves::plan_host_bytes(const Plan& plan) {
+  const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::uint64_t total = sizeof(Plan) + bytes(plan.closed) + bytes(plan.steps) + bytes(plan.levels);
+  for (const MaskStep& step : plan.steps) total += bytes(step.mask);
+  for (const MaskLevelPlan& level : plan.levels)
+    total += bytes(level.offsets) + bytes(level.starts) + bytes(level.block_base) +
+             bytes(level.blocks) + bytes(level.dispatches);
+  return total;
+}
+
 Curves::Batch Curves::chunk_shape(const StreamPlan&, const Chunk& chunk, const Batch& split) {
   return chunk_batch(chunk, split, false);
 }

@@ -49,6 +49,8 @@ struct Curves {
                    const PlanLimits& limits, const KernelChoice& choice,
                    const KernelPolicy& policy);
   static std::uint64_t device_bytes(const Plan& plan) { return plan.device_bytes; }
+  // What a plan takes on the host: its per-curve and per-dispatch tables.
+  static std::uint64_t plan_host_bytes(const Plan& plan);
   // What a plan depends on of a batch: its sizes and flags (a chunk's plan is reused for a
   // chunk of the same shape).
   struct ShapeKey {

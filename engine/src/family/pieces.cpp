@@ -127,6 +127,13 @@ Pieces::Batch Pieces::chunk_input(const StreamPlan&, const Chunk& chunk, const B
   return batch;
 }
 
+std::uint64_t Pieces::plan_host_bytes(const Plan& plan) {
+  const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::uint64_t total = sizeof(Plan) + bytes(plan.levels) + bytes(plan.slots);
+  for (const IfsLevelPlan& level : plan.levels) total += bytes(level.dispatches);
+  return total;
+}
+
 std::uint64_t Pieces::chunk_host_bytes(const StreamPlan& plan, const Chunk& chunk,
                                        const Batch& shape, int) {
   return chunk.count * piece_bytes(shape) + 2 * chunk.count * subtree(plan) * piece_bytes(shape);

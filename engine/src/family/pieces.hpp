@@ -47,6 +47,8 @@ struct Pieces {
                    const PlanLimits& limits, const KernelChoice& choice,
                    const KernelPolicy& policy);
   static std::uint64_t device_bytes(const Plan& plan) { return plan.device_bytes; }
+  // What a plan takes on the host: its per-level tables.
+  static std::uint64_t plan_host_bytes(const Plan& plan);
   // What a plan depends on of a batch: its shape and how many pieces.
   struct ShapeKey {
     int dim = 0, tuple_size = 0;
