@@ -9,15 +9,12 @@ namespace subdiv {
 
 class CpuBackend : public RefineBackend {
  public:
-  explicit CpuBackend(const Settings& settings) { begin_job(settings); }
+  explicit CpuBackend(const Settings& settings) : policy_(KernelPolicy::from_settings(settings)) {}
 
   bool on_device() const override { return false; }
   const DeviceInfo* device() const override { return nullptr; }
   std::string device_name() const override { return "CPU reference"; }
   std::uint64_t driver_bytes() const override { return 0; }
-  void begin_job(const Settings& settings) override {
-    policy_ = KernelPolicy::from_settings(settings);
-  }
   const KernelPolicy& policy() const override { return policy_; }
   PlanLimits limits() const override { return PlanLimits::unlimited(); }
   Precision level_precision(Precision) const override { return Precision::F64; }

@@ -40,8 +40,6 @@ class RefineBackend {
   virtual std::string device_name() const = 0;
   // What creating the backend added to the process's resident memory (the Vulkan driver).
   virtual std::uint64_t driver_bytes() const = 0;
-  // The settings of the job about to start (limits and kernel choices).
-  virtual void begin_job(const Settings& settings) = 0;
   virtual const KernelPolicy& policy() const = 0;
   // The limits plans are made within, before a job's own memory limit.
   virtual PlanLimits limits() const = 0;

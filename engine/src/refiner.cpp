@@ -88,13 +88,6 @@ class Refiner::Impl {
         backend_(make_backend(options_, settings_)),
         vulkan_(dynamic_cast<vk::VulkanBackend*>(backend_.get())) {}
 
-  // A job's settings (limits and kernel choices) are read as it starts: tests and comparisons
-  // set them between the jobs of one Refiner.
-  void begin_job() {
-    settings_ = Settings::from_environment();
-    backend_->begin_job(settings_);
-  }
-
   FamilyJobs<Curves>& jobs(const MaskScheme&) { return curves_; }
   FamilyJobs<Pieces>& jobs(const IfsScheme&) { return pieces_; }
 
@@ -170,7 +163,7 @@ class Refiner::Impl {
     return vulkan;
   }
 
-  Settings settings_;  // the device's when the Refiner was made, then each job's
+  Settings settings_;  // read once, when the Refiner is made
   RefinerOptions options_;
   std::unique_ptr<RefineBackend> backend_;
   vk::VulkanBackend* vulkan_ = nullptr;  // backend_, when it is Vulkan (for the ceilings)
@@ -186,7 +179,6 @@ Refiner& Refiner::operator=(Refiner&&) noexcept = default;
 
 CurveResult Refiner::refine(const MaskScheme& scheme, const CurveBatch& curves,
                             const RefineOptions& options) {
-  impl_->begin_job();
   return impl_->refine(scheme, curves, options);
 }
 
@@ -194,13 +186,11 @@ PieceResult Refiner::refine(const IfsScheme& scheme, const PieceBatch& pieces,
                             const RefineOptions& options) {
   if (options.indexed)
     throw InputError("indexed: an indexed mesh comes from Refiner::refine_indexed");
-  impl_->begin_job();
   return impl_->refine(scheme, pieces, options);
 }
 
 IndexedPieces Refiner::refine_indexed(const IfsScheme& scheme, const PieceBatch& pieces,
                                       const RefineOptions& options) {
-  impl_->begin_job();
   IndexedPieces mesh = impl_->refine_indexed(distinct_rows(scheme), pieces, options);
   // Its points, one row per point, checked as a level of pieces of one point.
   PieceBatch points;
@@ -217,37 +207,31 @@ IndexedPieces Refiner::refine_indexed(const IfsScheme& scheme, const PieceBatch&
 
 StreamReport Refiner::stream(const MaskScheme& scheme, const CurveBatch& curves,
                              const RefineOptions& options, ResultSink& sink) {
-  impl_->begin_job();
   return impl_->jobs(scheme).stream(scheme, curves, options, sink);
 }
 
 StreamReport Refiner::stream(const IfsScheme& scheme, const PieceBatch& pieces,
                              const RefineOptions& options, ResultSink& sink) {
-  impl_->begin_job();
   return impl_->jobs(scheme).stream(scheme, pieces, options, sink);
 }
 
 PreparedJob Refiner::prepare(const MaskScheme& scheme, const CurveBatch& curves,
                              const RefineOptions& options) {
-  impl_->begin_job();
   return impl_->prepare(scheme, curves, options);
 }
 
 PreparedJob Refiner::prepare(const IfsScheme& scheme, const PieceBatch& pieces,
                              const RefineOptions& options) {
-  impl_->begin_job();
   return impl_->prepare(options.indexed ? distinct_rows(scheme) : scheme, pieces, options);
 }
 
 std::vector<DeviceCeiling> Refiner::measure_ceilings(std::uint64_t bytes, int runs) {
-  impl_->begin_job();
   vk::VulkanBackend* backend = impl_->vulkan();
   if (!backend) throw InputError("ceilings are measured on the Vulkan backend only");
   return vk::measure_ceilings(*backend, bytes, runs);
 }
 
 PreparedJob Refiner::prepare_ceiling(const std::string& name, std::uint64_t bytes) {
-  impl_->begin_job();
   vk::VulkanBackend* backend = impl_->vulkan();
   if (!backend) throw InputError("ceilings are measured on the Vulkan backend only");
   auto impl = std::make_unique<PreparedJob::Impl>();
@@ -258,13 +242,11 @@ PreparedJob Refiner::prepare_ceiling(const std::string& name, std::uint64_t byte
 
 JobSummary Refiner::summarize(const MaskScheme& scheme, const CurveBatch& curves,
                               const RefineOptions& options) {
-  impl_->begin_job();
   return impl_->jobs(scheme).summarize(scheme, curves, options);
 }
 
 JobSummary Refiner::summarize(const IfsScheme& scheme, const PieceBatch& pieces,
                               const RefineOptions& options) {
-  impl_->begin_job();
   const IfsScheme used = options.indexed ? distinct_rows(scheme) : scheme;
   return impl_->jobs(used).summarize(used, pieces, options);
 }

@@ -131,7 +131,6 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
   std::mt19937_64 rng(seed);
   RefinerOptions cpu_options;
   cpu_options.backend = Backend::Cpu;
-  Refiner cpu(cpu_options);
   // Distinct rows: the triangle's 3 corners and 3 midpoints; the four maps' 9 in either form;
   // the cubic halves share the curve's point at 1/2.
   for (const auto& [scheme, distinct] :
@@ -144,6 +143,7 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
       options.levels = 1 + static_cast<int>(rng() % 5);
       // Level by level, as the mesh is made (fused pairs of levels round differently).
       ScopedEnv unfused("SUBDIV_FUSE_IFS", "0");
+      Refiner cpu(cpu_options);  // a Refiner reads the settings when it is made
       const PieceBatch pieces = gpu().refine(scheme, input, options).last();
       const IndexedPieces mesh = gpu().refine_indexed(scheme, input, options);
       ASSERT_EQ(mesh.rows, distinct);
@@ -169,12 +169,13 @@ TEST_F(GpuTest, IfsIndexedMeshIndexesThePieces) {
   // Fused: the last level from two levels up, with the two-level scheme, on both backends.
   {
     ScopedEnv fused("SUBDIV_FUSE_IFS", "1");
+    Refiner fused_cpu(cpu_options);  // a Refiner reads the settings when it is made
     const PieceBatch input = random_pieces(rng, 2, 3, 2, 0.0, 1.0);
     RefineOptions options;
     options.levels = 4;
     const IfsScheme scheme = IfsScheme::four_thirds(true);
     const IndexedPieces mesh = gpu().refine_indexed(scheme, input, options);
-    const IndexedPieces on_cpu = cpu.refine_indexed(scheme, input, options);
+    const IndexedPieces on_cpu = fused_cpu.refine_indexed(scheme, input, options);
     EXPECT_EQ(mesh.maps.size(), 16u);  // m^2
     EXPECT_EQ(mesh.rows, scheme.two_levels().row_count());
     EXPECT_LT(mesh.rows, 4 * 9);  // fewer points than the children's 9 each

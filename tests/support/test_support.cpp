@@ -10,7 +10,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <sstream>
+#include <string_view>
 
 namespace subdiv::test {
 
@@ -67,36 +70,63 @@ double max_abs(const std::vector<double>& a) {
   return worst;
 }
 
+namespace {
+
+// The SUBDIV_* variables set now, sorted: what a Refiner's settings are read from.
+std::string subdiv_environment() {
+  std::vector<std::string> set;
+  for (char** e = environ; *e; ++e)
+    if (std::string_view(*e).starts_with("SUBDIV_")) set.emplace_back(*e);
+  std::sort(set.begin(), set.end());
+  std::string key;
+  for (const std::string& s : set) key += s + "\n";
+  return key;
+}
+
+// The process's GPU Refiners, by the environment they were made in; they live for the process.
+std::map<std::string, std::unique_ptr<Refiner>>& gpu_refiners() {
+  static auto* refiners = new std::map<std::string, std::unique_ptr<Refiner>>;  // never freed
+  return *refiners;
+}
+
+}  // namespace
+
 Refiner& GpuTest::gpu() {
-  static Refiner* refiner = [] {
+  std::unique_ptr<Refiner>& refiner = gpu_refiners()[subdiv_environment()];
+  if (!refiner) {
     RefinerOptions options;
     options.validation = true;
     const char* sync = std::getenv("SUBDIV_SYNC_VALIDATION");
     options.sync_validation = sync && std::string(sync) == "1";
     options.pipeline_cache_dir = "-";
-    auto* r = new Refiner(options);  // lives for the process: one device for all tests
-    std::printf("[ gpu      ] device: %s (%s)\n", r->device()->name.c_str(),
-                r->device()->driver.c_str());
-    return r;
-  }();
+    refiner = std::make_unique<Refiner>(options);
+    if (gpu_refiners().size() == 1)
+      std::printf("[ gpu      ] device: %s (%s)\n", refiner->device()->name.c_str(),
+                  refiner->device()->driver.c_str());
+  }
   return *refiner;
 }
 
 void GpuTest::SetUp() {
   try {
-    before_ = gpu().validation_report();
+    gpu();
   } catch (const std::exception& e) {
     FAIL() << "no usable Vulkan device for the GPU tests: " << e.what();
   }
+  before_.clear();
+  for (const auto& [key, refiner] : gpu_refiners()) before_[key] = refiner->validation_report();
 }
 
 void GpuTest::TearDown() {
-  const ValidationReport after = gpu().validation_report();
-  std::string messages;
-  for (std::size_t i = before_.messages.size(); i < after.messages.size(); ++i)
-    messages += after.messages[i] + "\n";
-  EXPECT_EQ(after.errors - before_.errors, 0) << messages;
-  EXPECT_EQ(after.warnings - before_.warnings, 0) << messages;
+  for (const auto& [key, refiner] : gpu_refiners()) {
+    const ValidationReport after = refiner->validation_report();
+    const ValidationReport before = before_.count(key) ? before_[key] : ValidationReport{};
+    std::string messages;
+    for (std::size_t i = before.messages.size(); i < after.messages.size(); ++i)
+      messages += after.messages[i] + "\n";
+    EXPECT_EQ(after.errors - before.errors, 0) << messages;
+    EXPECT_EQ(after.warnings - before.warnings, 0) << messages;
+  }
 }
 
 CliResult run_cli(const std::vector<std::string>& args, const std::filesystem::path& cwd,

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -31,9 +32,11 @@ PieceBatch random_pieces(std::mt19937_64& rng, int dim, int tuple_size, int coun
 double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b);
 double max_abs(const std::vector<double>& a);
 
-// A fixture for GPU tests: one Refiner per process with the Khronos validation layer on
-// (synchronization validation too when SUBDIV_SYNC_VALIDATION=1). Fails, never skips, when no
-// Vulkan device exists. After each test, fails if any validation warning or error was reported.
+// A fixture for GPU tests: Refiners with the Khronos validation layer on (synchronization
+// validation too when SUBDIV_SYNC_VALIDATION=1), one per process for each state of the SUBDIV_*
+// environment, since a Refiner reads its settings once, when it is made: a test that sets one
+// (ScopedEnv) gets a Refiner made with it. Fails, never skips, when no Vulkan device exists.
+// After each test, fails if any of them reported a validation warning or error.
 class GpuTest : public ::testing::Test {
  protected:
   static Refiner& gpu();
@@ -41,7 +44,7 @@ class GpuTest : public ::testing::Test {
   void TearDown() override;
 
  private:
-  ValidationReport before_;
+  std::map<std::string, ValidationReport> before_;  // by SUBDIV_* environment
 };
 
 // Sets an environment variable for one scope (the limit overrides, SUBDIV_FORCE_STAGING).

@@ -49,8 +49,9 @@ VulkanBackend::VulkanBackend(const RefinerOptions& options, const Settings& sett
   cache_ = std::make_unique<PipelineCacheFile>(context_.physical(), context_.device(), dir);
   cache_dir_ = dir.string();
   if (settings.tune != false) wisdom_ = load_wisdom(cache_dir_, context_.info());
+  settings_ = settings;
   policy_ = device_policy(context_.info(), settings, wisdom_ ? &*wisdom_ : nullptr);
-  apply(settings);
+  limits_ = PlanLimits::from_device(context_.info(), policy_.texel_input).lowered(settings);
   // What the loader, the driver and any layer keep resident, for limits that bound the process.
   const std::uint64_t after = resident_bytes();
   driver_bytes_ = after > resident_before ? after - resident_before : 0;
@@ -73,15 +74,6 @@ std::unique_ptr<PreparedRun> VulkanBackend::prepare(const IfsScheme& scheme,
                                                     std::shared_ptr<const IfsPlan> plan,
                                                     const PieceBatch& input, bool all_levels) {
   return prepare(*plan, scheme, input, all_levels);
-}
-
-void VulkanBackend::apply(const Settings& settings) {
-  const KernelPolicy set_up = policy_;
-  settings_ = settings;
-  policy_ = device_policy(context_.info(), settings, wisdom_ ? &*wisdom_ : nullptr);
-  policy_.words64 = set_up.words64;
-  policy_.texel_input = set_up.texel_input;
-  limits_ = PlanLimits::from_device(context_.info(), policy_.texel_input).lowered(settings);
 }
 
 std::string VulkanBackend::describe_policy() const {

@@ -91,7 +91,6 @@ class VulkanBackend : public RefineBackend {
   const DeviceInfo* device() const override { return &context_.info(); }
   std::string device_name() const override { return context_.info().name; }
   std::uint64_t driver_bytes() const override { return driver_bytes_; }
-  void begin_job(const Settings& settings) override { apply(settings); }
   Precision level_precision(Precision asked) const override;
   std::unique_ptr<PreparedRun> prepare(const MaskScheme& scheme,
                                        std::shared_ptr<const MaskPlan> plan,
@@ -114,9 +113,6 @@ class VulkanBackend : public RefineBackend {
   // A kernel by embedded name, created on first use through the pipeline cache.
   const Kernel& kernel(const std::string& name, std::uint32_t bindings, std::uint32_t push_bytes,
                        const Specialization& constants = {});
-  // The settings of the job about to run: its limits' and kernel choices' overrides (how data
-  // moves, words64 and texel_input, stays as the device was set up).
-  void apply(const Settings& settings);
   const Settings& settings() const { return settings_; }
   // The kernel variants and thresholds for this device (vulkan/policy.hpp).
   const KernelPolicy& policy() const override { return policy_; }
