@@ -11,6 +11,7 @@
 
 #include "cli/cli_text.hpp"
 #include "cli/host_error.hpp"
+#include "cli/host_settings.hpp"
 #include "cli/library_words.hpp"
 #include "commands/commands.hpp"
 #include "commit.hpp"  // SUBDIV_COMMIT, generated at build time
@@ -144,6 +145,9 @@ int print_help(const CLI::App& app, const std::string& topic) {
 }  // namespace
 
 int run_cli(int argc, char** argv) {
+  // The CLI's own environment variables, read once here and passed down (docs/settings.md).
+  const HostSettings settings = HostSettings::from_environment();
+  use_named_temporary_files(settings.named_temp);
   install_signal_handlers();
 
   CLI::App app{
@@ -159,6 +163,7 @@ int run_cli(int argc, char** argv) {
       "help spec.");
 
   RefineCommand refine;
+  refine.host = settings;
   std::string refine_backend = "vulkan", refine_precision, refine_format;
   int refine_levels = 0;
   CLI::App* refine_app =

@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
-
 namespace subdiv::host {
 
 namespace {
@@ -24,8 +22,8 @@ std::string count(double n) {
 
 }  // namespace
 
-Progress::Progress(std::FILE* out, bool enabled) : out_(out), enabled_(enabled) {
-  if (const char* env = std::getenv("SUBDIV_PROGRESS_AFTER")) after_s_ = std::atof(env);
+Progress::Progress(std::FILE* out, bool enabled, double after_s)
+    : out_(out), enabled_(enabled), after_s_(after_s) {
   start_ = std::chrono::steady_clock::now();
   last_draw_ = start_ - std::chrono::seconds(1);  // the first line may come at once
 }

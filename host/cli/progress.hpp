@@ -1,7 +1,7 @@
 // A progress line on stderr for long jobs: chunks done, points written, points per second and
 // the time left. It appears only when enabled (stderr is a terminal and --quiet is not given)
-// and the job has run for a while (1 s; SUBDIV_PROGRESS_AFTER overrides that, in seconds, for
-// tests), is redrawn at most ten times a second, and is erased at the end.
+// and the job has run for a while (1 s; SUBDIV_PROGRESS_AFTER, read into HostSettings,
+// overrides that for tests), is redrawn at most ten times a second, and is erased at the end.
 #pragma once
 
 #include <chrono>
@@ -16,8 +16,9 @@ namespace subdiv::host {
 
 class Progress {
  public:
-  // `enabled` false: never prints.
-  Progress(std::FILE* out, bool enabled);
+  // `enabled` false: never prints. `after_s`: the seconds before the first line may appear
+  // (HostSettings::progress_after_s).
+  Progress(std::FILE* out, bool enabled, double after_s);
   ~Progress();  // erases the line if one is shown
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -38,7 +39,7 @@ class Progress {
 
   std::FILE* out_;
   bool enabled_;
-  double after_s_ = 1.0;
+  double after_s_;
   std::mutex mutex_;
   std::chrono::steady_clock::time_point start_, last_draw_;
   std::uint64_t total_ = 0, points_ = 0, chunks_done_ = 0, chunks_ = 0;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/host_settings.hpp"
 #include "subdiv/refine.hpp"
 
 namespace subdiv::host {
@@ -47,6 +48,7 @@ struct RefineCommand {
   // default_chunk_points() of the device.
   std::optional<std::uint64_t> chunk_points;
   EngineSettings engine;
+  HostSettings host;  // the CLI's environment variables, read once by run_cli
 };
 // Refines and writes the output; with dry_run prints the plan to `out` instead.
 int run_refine(const RefineCommand& command, std::FILE* out = stdout);

@@ -204,7 +204,8 @@ int run_refine(const RefineCommand& command, std::FILE* out) {
   const bool round = engine.backend == Backend::Cpu && engine.precision == Precision::F32;
   if (streamed) {
     const std::unique_ptr<ResultWriter> writer = make_result_writer(output, format, job, numbers);
-    Progress progress(stderr, Progress::wanted(command.quiet, command.output == "-"));
+    Progress progress(stderr, Progress::wanted(command.quiet, command.output == "-"),
+                      command.host.progress_after_s);
     ProgressSink sink(*writer, progress);
     Float32Rounding rounding(sink);
     stream_job(refiner, job, options, round ? static_cast<ResultSink&>(rounding) : sink);

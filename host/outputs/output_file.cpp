@@ -76,15 +76,8 @@ void untrack_temp(int& slot) {
   slot = -1;
 }
 
-// SUBDIV_NAMED_TEMP=1 uses the named temporary file even where O_TMPFILE works (for the tests
-// of that fallback and of its removal on signals). Read once.
-bool force_named_temp() {
-  static const bool forced = [] {
-    const char* env = std::getenv("SUBDIV_NAMED_TEMP");
-    return env != nullptr && std::string(env) == "1";
-  }();
-  return forced;
-}
+// Set once at start (use_named_temporary_files), before any output is opened.
+bool g_named_temp = false;
 
 // The descriptor a name stands for: /dev/stdout, /dev/stderr, /dev/fd/N, /proc/self/fd/N.
 std::optional<int> descriptor_name(const std::string& path) {
@@ -158,6 +151,8 @@ fs::path temporary_name(const fs::path& folder, const fs::path& target) {
 
 }  // namespace
 
+void use_named_temporary_files(bool always) { g_named_temp = always; }
+
 void install_signal_handlers() {
   struct sigaction action {};
   action.sa_handler = on_signal;
@@ -218,7 +213,7 @@ void OutputFile::open_temporary() {
                       std::strerror(error));
   };
   int fd = -1;
-  if (!force_named_temp()) {
+  if (!g_named_temp) {
     // Unnamed: nothing to clean up after SIGKILL or a power cut. The mode follows the umask.
     fd = ::open(folder.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EOPNOTSUPP && errno != EISDIR && errno != EINVAL)

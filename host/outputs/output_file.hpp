@@ -26,6 +26,12 @@ namespace subdiv::host {
 void install_signal_handlers();
 inline constexpr int kMaxOpenOutputs = 8;
 
+// `always`: every temporary file is the named hidden one, even where O_TMPFILE works
+// (HostSettings::named_temp, SUBDIV_NAMED_TEMP=1, for the tests of that fallback). Call once at
+// start, before any output is opened; until then (and in programs that never call it) it is
+// off.
+void use_named_temporary_files(bool always);
+
 // What an output path names, found without opening it (opening a FIFO would wait for a reader).
 enum class TargetKind {
   Stdout,  // "-"

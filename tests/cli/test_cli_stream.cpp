@@ -239,7 +239,6 @@ class Discard : public ResultSink {
 // first chunk was done) and the last reads 3/3 (it read "100%  chunk 2/3": the last chunk's
 // report came within 0.1 s of the previous line and was skipped).
 TEST(Progress, FirstLineHasTheTotalsAndTheLastOneIsComplete) {
-  ::setenv("SUBDIV_PROGRESS_AFTER", "0", 1);
   std::vector<double> circle;
   for (int i = 0; i < 32; ++i) {
     circle.push_back(std::cos(0.2 * i));
@@ -260,7 +259,7 @@ TEST(Progress, FirstLineHasTheTotalsAndTheLastOneIsComplete) {
   ASSERT_NE(out, nullptr);
   StreamReport report;
   {
-    host::Progress progress(out, true);
+    host::Progress progress(out, true, 0.0);  // the first line at once
     Discard target;
     host::ProgressSink sink(target, progress);
     report = refiner.stream(MaskScheme::bspline(3), curves, options, sink);
@@ -269,7 +268,6 @@ TEST(Progress, FirstLineHasTheTotalsAndTheLastOneIsComplete) {
   std::fclose(out);
   const std::string shown(text, size);
   std::free(text);
-  ::unsetenv("SUBDIV_PROGRESS_AFTER");
   ASSERT_EQ(report.chunks, 3u);
   const std::vector<std::string> lines = drawn_lines(shown);
   ASSERT_GE(lines.size(), 2u) << shown;
