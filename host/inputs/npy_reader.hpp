@@ -1,10 +1,9 @@
 // NumPy .npy files read: the strict reader behind batch data files ("batch": {"points",
-// "offsets", "closed"} and "pieces_file" in a spec).
+// "offsets", "closed"} and "pieces_file" in a spec). Each file is read by role, its dtype, shape
+// and values checked for that role, and a curve batch's three files are checked together.
 //
-// Format versions 1.0, 2.0 and 3.0 (3.0 differs from 2.0 only in the header's text
-// encoding). The header dict must hold exactly 'descr', 'fortran_order' and 'shape'; the data must
-// be little-endian, C order, and exactly as long as the shape says (no truncation, no trailing
-// bytes). The dtypes each role accepts:
+// The format's rules (versions, the header dict, byte order, C order, the exact data length) are
+// npy_file.hpp's, included here (NpyHeader, read_npy_header). The dtypes each role accepts:
 //   points, pieces: '<f4', '<f8'            (values must be finite)
 //   offsets:        '<i8'; also '<i4', '<u4', '<u8' (values must be >= 0)
 //   closed flags:   '|b1', '|u1'            (values must be 0 or 1)
@@ -15,32 +14,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "inputs/npy_format.hpp"
+#include "inputs/npy_file.hpp"
 #include "subdiv/error.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/refine.hpp"
 
 namespace subdiv::host {
-
-// The header of a .npy file, as read.
-struct NpyHeader {
-  int major = 1;
-  int minor = 0;
-  std::string descr;            // as written, e.g. "<f8"
-  std::optional<NpyType> type;  // empty for a descr this module does not know (e.g. "<i2")
-  std::vector<std::uint64_t> shape;
-  std::uint64_t data_offset = 0;  // bytes before the data
-  std::uint64_t count() const;    // elements: the product of the shape (1 for shape ())
-};
-
-// Opens `path`, parses and checks its header (magic, version, dict, byte order, fortran_order)
-// and checks that the file holds exactly count() elements after it. `label` names the file in
-// messages; empty: the path as given.
-NpyHeader read_npy_header(const std::filesystem::path& path, const std::string& label = {});
 
 // Points: a 2-D array [rows, cols] of '<f4' or '<f8', cols 1..4, rows >= 1, finite values.
 struct NpyPoints {
