@@ -37,7 +37,8 @@ class PreparedJob {
   std::unique_ptr<Impl> impl_;
 };
 
-// Keeps a Vulkan device, its pipelines and its pipeline cache across jobs.
+// Keeps a Vulkan device, its pipelines and its pipeline cache across jobs. It reads the SUBDIV_*
+// environment variables once, when it is made (docs/settings.md).
 class Refiner {
  public:
   explicit Refiner(const RefinerOptions& options = {});
