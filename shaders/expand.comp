@@ -16,8 +16,7 @@ void main() {
     const uint i = first + k;
     if (i < p.count) {
       const VEC4 v = load_vec4(i);
-      store_vec4(2u * i, v);
-      store_vec4(2u * i + 1u, v);
+      store_vec4_pair(2u * i, v, v);  // as the levels store, pairs at once where that is wider
     }
   }
 }

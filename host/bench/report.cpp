@@ -48,9 +48,9 @@ std::vector<Column> columns(int name_width) {
           {"min-max ms", 17, false},  {"gpu ms", 9, false},
           {"Mpts/s", 8, false},       {"GB/s", 6, false},
           {"bar", 5, false},          {"xcopy", 5, false},
-          {"xvec4", 5, false},        {"xmemcpy", 7, false},
-          {"cpu ms", 9, false},       {"speed-up", 8, false},
-          {"verified", 8, true}};
+          {"xvec4", 5, false},        {"xexpand", 7, false},
+          {"xmemcpy", 7, false},      {"cpu ms", 9, false},
+          {"speed-up", 8, false},     {"verified", 8, true}};
 }
 
 void print_row(std::FILE* out, const std::vector<Column>& cols,
@@ -93,6 +93,7 @@ std::vector<std::string> row_cells(const CaseResult& r) {
           timed ? sig3(r.bar_gbps) : "-",
           timed ? fixed(r.ratio_copy, 2) : "-",
           timed ? fixed(r.ratio_vec4, 2) : "-",
+          timed ? fixed(r.ratio_expand, 2) : "-",
           timed ? fixed(r.ratio_memcpy, 2) : "-",
           cpu,
           timed ? sig3(r.speedup) : "-",
@@ -141,6 +142,7 @@ json case_json(const CaseResult& r) {
   j["ratio_to_copy_shader"] = timed ? optional_number(r.ratio_copy) : json(nullptr);
   j["ratio_to_copy_shader_sweep"] = timed ? optional_number(r.ratio_sweep) : json(nullptr);
   j["ratio_to_vec4_copy_shader"] = timed ? optional_number(r.ratio_vec4) : json(nullptr);
+  j["ratio_to_expand_shader"] = timed ? optional_number(r.ratio_expand) : json(nullptr);
   j["ratio_to_memcpy"] = timed ? optional_number(r.ratio_memcpy) : json(nullptr);
   j["cpu_ms"] = positive(r.verification.cpu_ms, timed);
   j["cpu_ms_estimated"] = r.verification.cpu_estimated;
@@ -164,6 +166,8 @@ json ceilings_json(const Ceilings& c) {
   j["copy_shader_vec4_gbps"] = c.best_vec4.gbps;
   j["copy_shader_vec4_wall_gbps"] = c.best_vec4.wall_gbps;
   j["copy_shader_vec4_best"] = c.best_vec4.name;
+  j["expand_shader_gbps"] = c.best_expand.gbps;
+  j["expand_shader_best"] = c.best_expand.name;
   j["copy_shader_by"] = c.best_by_gpu ? "gpu" : "wall";
   j["source_bytes"] = c.bytes;
   for (const DeviceCeiling& d : c.device) {
@@ -199,10 +203,16 @@ void print_ceilings(std::FILE* out, const BenchCommand& command, const Ceilings&
     else
       std::fprintf(out, "  %-38s %8.2f\n", d.name.c_str(), d.gbps);
   }
-  std::fprintf(out, "  best copy shader: %s, %.2f GB/s by %s time (of vec4s: %s, %.2f)\n\n",
+  std::fprintf(out, "  best copy shader: %s, %.2f GB/s by %s time (of vec4s: %s, %.2f)\n",
                ceilings.best.name.c_str(), ceilings.best.gbps,
                ceilings.best_by_gpu ? "GPU" : "wall", ceilings.best_vec4.name.c_str(),
                ceilings.best_vec4.gbps);
+  if (ceilings.best.gbps > 0)
+    std::fprintf(out, "  best 1:2 expand shader: %s, %.2f GB/s, %.2f of the best copy\n\n",
+                 ceilings.best_expand.name.c_str(), ceilings.best_expand.gbps,
+                 ceilings.best_expand.gbps / ceilings.best.gbps);
+  else
+    std::fprintf(out, "\n");
 }
 
 CaseTable::CaseTable(const std::vector<const BenchCase*>& cases) {
@@ -241,7 +251,8 @@ void print_notes(std::FILE* out, const BenchCommand& command, const Ceilings& ce
       "bytes every level reads and writes; bar: GB/s of the best copy shader of the sweep "
       "(%s, of any access: vec4, 64-bit words, texels in, dvec4, dvec4 texels in), run in turn "
       "with the case's runs; xcopy: to the bar (%s time); xvec4: to the sweep's best that "
-      "moves vec4s as four floats; xmemcpy: to "
+      "moves vec4s as four floats; xexpand: to the sweep's best 1:2 expand shader, the "
+      "shape of a level (it reads half what it writes); xmemcpy: to "
       "memcpy on %u threads; cpu ms: the double-precision CPU reference, one run of the "
       "whole job (~: estimated from 1/16 of the job, sampled cases); speed-up: cpu ms / wall ms; "
       "full: every output point checked against the reference within "

@@ -39,6 +39,7 @@ void fill_rates(CaseResult& r, const Ceilings& ceilings, const CaseResult* bar) 
     }
   }
   r.ratio_vec4 = ratio(ceilings.best_vec4);
+  r.ratio_expand = ratio(ceilings.best_expand);
   if (ceilings.host.memcpy_all_cores_gbps > 0)
     r.ratio_memcpy = *r.gbps / ceilings.host.memcpy_all_cores_gbps;
 }
@@ -230,7 +231,8 @@ void finish_case(CaseResult& r, const Ceilings& ceilings, const CaseResult* bar)
     r.mpts = static_cast<double>(r.points) / (r.wall.median * 1e3);
   }
   if (r.c->kind == CaseKind::Latency)
-    r.ratio_copy = r.ratio_sweep = r.ratio_vec4 = r.ratio_memcpy = r.bar_gbps = std::nullopt;
+    r.ratio_copy = r.ratio_sweep = r.ratio_vec4 = r.ratio_expand = r.ratio_memcpy = r.bar_gbps =
+        std::nullopt;
   if (r.verification.cpu_ms > 0 && r.wall.median > 0)
     r.speedup = r.verification.cpu_ms / r.wall.median;
 }
@@ -283,7 +285,9 @@ Ceilings measure_ceilings(Refiner& refiner, bool quick, int runs) {
       continue;
     }
     const double g = any_gpu ? d.gpu_gbps : d.gbps;
-    for (BestShader* best : {&c.best, d.access == "vec4" ? &c.best_vec4 : nullptr}) {
+    const bool expand = d.name.starts_with("expand_shader");
+    for (BestShader* best : {&c.best, d.access == "vec4" ? &c.best_vec4 : nullptr,
+                             expand ? &c.best_expand : nullptr}) {
       if (!best) continue;
       if (g > best->gbps) {
         best->gbps = g;

@@ -44,6 +44,9 @@ struct Ceilings {
   std::uint64_t bytes = 0;
   BestShader best;       // of every copy and expand shader: the bar cases are held to
   BestShader best_vec4;  // of those that move vec4s as four floats
+  // Of the 1:2 expand shaders: the ceiling of a level's shape, which reads half what it writes
+  // (the bar's copy reads as much as it writes, so a level's logical bytes count less a store).
+  BestShader best_expand;
   bool best_by_gpu = false;
   double copy_buffer_gbps = 0;
 };
@@ -64,7 +67,7 @@ struct CaseResult {
   int runs = 0;
   Spread wall;
   double gpu_ms = 0;
-  std::optional<double> mpts, gbps, ratio_copy, ratio_vec4, ratio_memcpy, speedup;
+  std::optional<double> mpts, gbps, ratio_copy, ratio_vec4, ratio_expand, ratio_memcpy, speedup;
   std::optional<double> bar_gbps;     // the best copy shader, run beside the case's family
   std::optional<double> ratio_sweep;  // to the same shader as the sweep measured it
   Verification verification;
