@@ -33,15 +33,19 @@ void check_stream(const RefineOptions& options) {
   if (options.indexed) throw InputError("indexed: an indexed mesh is not streamed");
 }
 
-// A plan, or why it does not fit: the capacity rule lives in the plan alone, which reports it
-// as CapacityError; this is the one place that turns that report into a decision.
-template <typename F, typename Plan>
-Measured measure(Plan plan) {
-  try {
-    return {F::device_bytes(plan()), std::nullopt, 0};
-  } catch (const CapacityError& e) {
-    return {0, std::string(e.what()), e.needed_bytes()};
-  }
+// What a plan holds on the device, or why it does not fit: the capacity rule lives in the plan
+// alone, which reports a PlanRefusal in place of itself.
+template <typename F>
+Measured measured(const PlanOutcome<typename F::Plan>& outcome) {
+  if (const auto* refusal = std::get_if<PlanRefusal>(&outcome))
+    return {0, refusal->why, refusal->needed};
+  return {F::device_bytes(std::get<typename F::Plan>(outcome)), std::nullopt, 0};
+}
+
+// The plan, shared with the run that carries it out (CapacityError when it does not fit).
+template <typename F>
+std::shared_ptr<const typename F::Plan> shared_plan(PlanOutcome<typename F::Plan>&& outcome) {
+  return std::make_shared<const typename F::Plan>(plan_or_throw(std::move(outcome)));
 }
 
 // Collects a streamed result whole: refine() for a job too large for the device at once.
@@ -121,12 +125,11 @@ ChunkRunner<F> chunk_runner(RefineBackend& backend, const typename F::Scheme& sc
                        const typename F::Batch& batch, int levels, std::uint64_t may_hold) {
     PlanLimits within = limits;
     within.memory = std::min(within.memory, may_hold);
+    PlanOutcome<typename F::Plan> outcome =
+        F::plan(scheme, batch, levels, precision, within, choice, policy);
     MeasuredPlan<F> result;
-    result.measured = measure<F>([&]() -> const typename F::Plan& {
-      result.plan = std::make_shared<const typename F::Plan>(
-          F::plan(scheme, batch, levels, precision, within, choice, policy));
-      return *result.plan;
-    });
+    result.measured = measured<F>(outcome);
+    if (result.measured.fits()) result.plan = shared_plan<F>(std::move(outcome));
     return result;
   };
   // A kept plan was made within less memory than `limits` allow; it runs as it is, since a plan
@@ -135,8 +138,7 @@ ChunkRunner<F> chunk_runner(RefineBackend& backend, const typename F::Scheme& sc
                       const typename F::Batch& batch, int levels,
                       typename ChunkRunner<F>::PlanPtr plan, typename F::Batch& out) {
     if (!plan)
-      plan = std::make_shared<const typename F::Plan>(
-          F::plan(scheme, batch, levels, precision, limits, choice, policy));
+      plan = shared_plan<F>(F::plan(scheme, batch, levels, precision, limits, choice, policy));
     const std::unique_ptr<PreparedRun> run = backend.prepare(scheme, std::move(plan), batch, false);
     run->run();
     run->read_last(out);
@@ -211,16 +213,13 @@ typename F::Result FamilyJobs<F>::refine(const Scheme& scheme, const Batch& batc
   check_job<F>(scheme, batch, options);
   const Precision precision = backend_.level_precision(options.precision);
   const KernelChoice choice = whole_choice(scheme, batch, options, false);
-  std::optional<typename F::Plan> plan;
-  const Measured whole = measure<F>([&]() -> const typename F::Plan& {
-    return plan.emplace(F::plan(scheme, batch, options.levels, precision, limits(options), choice,
-                                backend_.policy()));
-  });
+  PlanOutcome<typename F::Plan> plan =
+      F::plan(scheme, batch, options.levels, precision, limits(options), choice, backend_.policy());
+  const Measured whole = measured<F>(plan);
   typename F::Result result;
   if (whole.fits()) {
     const std::unique_ptr<PreparedRun> run =
-        backend_.prepare(scheme, std::make_shared<const typename F::Plan>(std::move(*plan)), batch,
-                         options.all_levels);
+        backend_.prepare(scheme, shared_plan<F>(std::move(plan)), batch, options.all_levels);
     const RunTiming t = run->run();
     if (backend_.on_device()) timing = t;
     run->read(result);
@@ -271,9 +270,9 @@ typename FamilyJobs<F>::Prepared FamilyJobs<F>::prepare(const Scheme& scheme, co
                                                         bool repeated) {
   check_job<F>(scheme, batch, options);
   const Precision precision = backend_.level_precision(options.precision);
-  auto plan = std::make_shared<const typename F::Plan>(
-      F::plan(scheme, batch, options.levels, precision, limits(options),
-              whole_choice(scheme, batch, options, repeated), backend_.policy()));
+  auto plan =
+      shared_plan<F>(F::plan(scheme, batch, options.levels, precision, limits(options),
+                             whole_choice(scheme, batch, options, repeated), backend_.policy()));
   Prepared prepared;
   prepared.device_bytes = F::device_bytes(*plan);
   prepared.run = backend_.prepare(scheme, std::move(plan), batch, options.all_levels);
@@ -313,7 +312,7 @@ JobSummary FamilyJobs<F>::summarize(const Scheme& scheme, const Batch& batch,
   const auto plan_of = [&](const std::shared_ptr<const typename F::Plan>& kept,
                            const typename F::Batch& shape, int levels) {
     return kept ? kept
-                : std::make_shared<const typename F::Plan>(
+                : shared_plan<F>(
                       F::plan(scheme, shape, levels, precision, limits(options), choice, policy));
   };
   const auto first_kept = [&]() {

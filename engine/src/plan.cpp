@@ -34,31 +34,36 @@ std::uint64_t points_per_binding(const PlanLimits& limits, std::uint64_t point_b
   return usable / point_bytes;
 }
 
-void check_level_capacity(int level, std::uint64_t points, int dim, std::size_t scalar_bytes,
-                          const PlanLimits& limits) {
+std::optional<PlanRefusal> level_capacity_refusal(int level, std::uint64_t points, int dim,
+                                                  std::size_t scalar_bytes,
+                                                  const PlanLimits& limits) {
   const std::uint64_t scalars = points * static_cast<std::uint64_t>(dim);
   const std::uint64_t bytes = scalars * scalar_bytes;
   if (scalars > kMaxScalarsPerLevel)
-    throw CapacityError("level " + std::to_string(level) + " has " + std::to_string(points) +
-                            " points (" + format_bytes(bytes) +
-                            "); one level holds at most 2^32 coordinates",
-                        bytes);
+    return PlanRefusal{"level " + std::to_string(level) + " has " + std::to_string(points) +
+                           " points (" + format_bytes(bytes) +
+                           "); one level holds at most 2^32 coordinates",
+                       bytes};
   if (bytes > limits.max_allocation)
-    throw CapacityError("level " + std::to_string(level) + " needs " + format_bytes(bytes) +
-                            " in one buffer; the device allows " +
-                            format_bytes(limits.max_allocation) + " per allocation",
-                        bytes);
+    return PlanRefusal{"level " + std::to_string(level) + " needs " + format_bytes(bytes) +
+                           " in one buffer; the device allows " +
+                           format_bytes(limits.max_allocation) + " per allocation",
+                       bytes};
+  return std::nullopt;
 }
 
-void check_total(std::uint64_t bytes, const PlanLimits& limits) {
+std::optional<PlanRefusal> total_refusal(std::uint64_t bytes, const PlanLimits& limits) {
   if (bytes > limits.memory)
-    throw CapacityError("the job needs " + format_bytes(bytes) + " of memory; it may hold " +
-                            format_bytes(limits.memory) + " (device memory or memory_limit)",
-                        bytes);
+    return PlanRefusal{"the job needs " + format_bytes(bytes) + " of memory; it may hold " +
+                           format_bytes(limits.memory) + " (device memory or memory_limit)",
+                       bytes};
+  return std::nullopt;
 }
 
-void check_total_estimate(double bytes, const PlanLimits& limits) {
-  if (bytes > static_cast<double>(limits.memory)) check_total(saturating_u64(bytes), limits);
+std::optional<PlanRefusal> total_estimate_refusal(double bytes, const PlanLimits& limits) {
+  if (bytes > static_cast<double>(limits.memory))
+    return total_refusal(saturating_u64(bytes), limits);
+  return std::nullopt;
 }
 
 }  // namespace plan_detail

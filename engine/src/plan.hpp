@@ -8,13 +8,16 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "kernel_params.h"
 #include "kernel_policy.hpp"
+#include "refusal.hpp"
 #include "settings.hpp"
 #include "subdiv/bytes.hpp"
 #include "subdiv/device.hpp"
+#include "subdiv/error.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/scheme.hpp"
 #include "subdiv/types.hpp"
@@ -220,13 +223,19 @@ struct IfsPlan {
   std::optional<IfsScheme> two_levels;
 };
 
-// Both throw InputError for a batch the scheme cannot refine (an open curve too short) and
-// CapacityError, with the bytes needed, for a job beyond the limits.
+// The plans of both families. Each throws InputError for a batch the scheme cannot refine (an
+// open curve too short); a job beyond the limits gets a PlanRefusal from try_plan_*, and
+// CapacityError, with the bytes needed, from plan_*.
 // With `fuse` (and a fusable mask, two levels or more), groups of mask_fusion_levels levels are
 // fused.
-MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
-                   Precision precision, const PlanLimits& limits, bool fuse = false,
-                   const KernelPolicy& policy = {});
+PlanOutcome<MaskPlan> try_plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
+                                    Precision precision, const PlanLimits& limits,
+                                    bool fuse = false, const KernelPolicy& policy = {});
+inline MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
+                          Precision precision, const PlanLimits& limits, bool fuse = false,
+                          const KernelPolicy& policy = {}) {
+  return plan_or_throw(try_plan_mask(scheme, batch, levels, precision, limits, fuse, policy));
+}
 // The scheme's two-level scheme when it could fit the unrolled kernel (m^2 r slots at most),
 // for plan_ifs to fuse pairs of levels; none when the policy fuses no IFS levels.
 std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme,
@@ -234,8 +243,15 @@ std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme,
 // With `two_levels` (the scheme's IfsScheme::two_levels()), levels are fused in pairs where
 // both schemes fit the unrolled kernel. Without `unroll`, ifs_level runs a scheme the unrolled
 // kernel could take (its compile costs less memory: docs/memory.md).
-IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits, bool indexed = false,
-                 const IfsScheme* two_levels = nullptr, bool unroll = true);
+PlanOutcome<IfsPlan> try_plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
+                                  Precision precision, const PlanLimits& limits,
+                                  bool indexed = false, const IfsScheme* two_levels = nullptr,
+                                  bool unroll = true);
+inline IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
+                        Precision precision, const PlanLimits& limits, bool indexed = false,
+                        const IfsScheme* two_levels = nullptr, bool unroll = true) {
+  return plan_or_throw(
+      try_plan_ifs(scheme, batch, levels, precision, limits, indexed, two_levels, unroll));
+}
 
 }  // namespace subdiv

@@ -1,10 +1,11 @@
 // What the planners of every family share: rounding, binding room and the capacity checks
-// that refuse a job beyond its limits (CapacityError with the bytes needed).
+// that refuse a job beyond its limits (a PlanRefusal with the bytes needed).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <numeric>
+#include <optional>
 
 #include "plan.hpp"
 
@@ -23,11 +24,13 @@ inline std::int64_t modulo(std::int64_t x, std::int64_t m) { return ((x % m) + m
 
 // The points a binding of `max_bytes` holds once its start is aligned down.
 std::uint64_t points_per_binding(const PlanLimits& limits, std::uint64_t point_bytes);
+// Each is the refusal of a plan beyond one of its limits, none within it.
 // A level's buffer: at most 2^32 coordinates and one allocation.
-void check_level_capacity(int level, std::uint64_t points, int dim, std::size_t scalar_bytes,
-                          const PlanLimits& limits);
+std::optional<PlanRefusal> level_capacity_refusal(int level, std::uint64_t points, int dim,
+                                                  std::size_t scalar_bytes,
+                                                  const PlanLimits& limits);
 // The job's bytes within its memory.
-void check_total(std::uint64_t bytes, const PlanLimits& limits);
-void check_total_estimate(double bytes, const PlanLimits& limits);
+std::optional<PlanRefusal> total_refusal(std::uint64_t bytes, const PlanLimits& limits);
+std::optional<PlanRefusal> total_estimate_refusal(double bytes, const PlanLimits& limits);
 
 }  // namespace subdiv::plan_detail

@@ -38,10 +38,11 @@ MaskBlockGeometry geometry(const MaskLevelPlan& in, const MaskLevelPlan& out, st
 }
 
 // Cuts the making of `out` from `in` into dispatches of whole blocks, each as long as the
-// binding range and the group-count limit allow.
-void mask_dispatches(const MaskLevelPlan& in, MaskLevelPlan& out,
-                     const std::vector<std::uint32_t>& closed, const MaskStep& step,
-                     std::uint64_t point_bytes, const PlanLimits& limits) {
+// binding range and the group-count limit allow; refused when not even one block fits.
+std::optional<PlanRefusal> mask_dispatches(const MaskLevelPlan& in, MaskLevelPlan& out,
+                                           const std::vector<std::uint32_t>& closed,
+                                           const MaskStep& step, std::uint64_t point_bytes,
+                                           const PlanLimits& limits) {
   const std::int64_t B = step.block;
   const auto per_binding = static_cast<std::int64_t>(points_per_binding(limits, point_bytes));
   const std::uint64_t max_blocks = std::uint64_t{limits.max_groups} * limits.local_size;
@@ -83,7 +84,7 @@ void mask_dispatches(const MaskLevelPlan& in, MaskLevelPlan& out,
       break;
     }
     if (blocks == 0)
-      throw CapacityError("the device limits leave no room for one dispatch of this mask", 0);
+      return PlanRefusal{"the device limits leave no room for one dispatch of this mask", 0};
     dispatch.block_count = static_cast<std::uint32_t>(blocks);
     // The dispatch's last block and its extents.
     const std::uint64_t last = dispatch.block_first + blocks - 1;
@@ -99,6 +100,7 @@ void mask_dispatches(const MaskLevelPlan& in, MaskLevelPlan& out,
     dispatch.last_curve = static_cast<std::uint32_t>(c_last);
     out.dispatches.push_back(dispatch);
   }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -203,9 +205,9 @@ void check_open_curves(const MaskScheme& scheme, const CurveBatch& batch, int le
   }
 }
 
-MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
-                   Precision precision, const PlanLimits& limits, bool fuse,
-                   const KernelPolicy& policy) {
+PlanOutcome<MaskPlan> try_plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels,
+                                    Precision precision, const PlanLimits& limits, bool fuse,
+                                    const KernelPolicy& policy) {
   MaskPlan plan;
   plan.dim = batch.dim;
   plan.support = scheme.support();
@@ -221,7 +223,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   const auto step_of = [&](int g) {
     for (std::size_t i = 0; i < plan.steps.size(); ++i)
       if (plan.steps[i].levels == g) return static_cast<int>(i);
-    throw std::logic_error("plan_mask: no step of " + std::to_string(g) + " levels");
+    throw std::logic_error("try_plan_mask: no step of " + std::to_string(g) + " levels");
   };
   plan.window = mask_window(plan.steps, plan.dim);
   plan.scalar_bytes = precision == Precision::F32 ? 4 : 8;
@@ -244,7 +246,8 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
         n = batch.closed[c] ? 2 * n : 2 * n - plan.support + 2;
       }
     }
-    check_total_estimate(total * static_cast<double>(point_bytes), limits);
+    if (auto refusal = total_estimate_refusal(total * static_cast<double>(point_bytes), limits))
+      return *refusal;
   }
   const MaskWindow& w = plan.window;
   const auto align = static_cast<std::uint64_t>(w.alignment);
@@ -321,12 +324,13 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
           device = slot + std::uint64_t{blocks} * static_cast<std::uint64_t>(step.block);
         }
         if (device * static_cast<std::uint64_t>(plan.dim) > kMaxScalarsPerLevel)
-          check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
+          return *level_capacity_refusal(level, device, plan.dim, plan.scalar_bytes, limits);
       }
       device = round_up(device + static_cast<std::uint64_t>(w.read_after),
                         static_cast<std::uint64_t>(w.block));
       lp.device_points = device;
-      check_level_capacity(level, device, plan.dim, plan.scalar_bytes, limits);
+      if (auto refusal = level_capacity_refusal(level, device, plan.dim, plan.scalar_bytes, limits))
+        return *refusal;
     }
     plan.levels.push_back(std::move(lp));
     if (level < levels)
@@ -339,7 +343,9 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
     MaskLevelPlan& lp = plan.levels[level];
     if (!lp.stored) continue;
     const MaskStep& step = plan.steps[static_cast<std::size_t>(lp.step)];
-    mask_dispatches(plan.levels[lp.from], lp, plan.closed, step, point_bytes, limits);
+    if (auto refusal =
+            mask_dispatches(plan.levels[lp.from], lp, plan.closed, step, point_bytes, limits))
+      return *refusal;
     // The mask's bits, and where each block's window and outputs start (two uints; see
     // backend.cpp).
     bytes +=
@@ -348,7 +354,7 @@ MaskPlan plan_mask(const MaskScheme& scheme, const CurveBatch& batch, int levels
   for (const MaskLevelPlan& lp : plan.levels)
     bytes += round_up(lp.device_points * point_bytes, 256);
   plan.device_bytes = bytes;
-  check_total(bytes, limits);
+  if (auto refusal = total_refusal(bytes, limits)) return *refusal;
   // Every level counts, stored or not, as in the choice the chunks of a stream take; a fused
   // step is there only if it is short enough to unroll (mask_fusion_levels), so the scheme's
   // support decides.

@@ -27,8 +27,9 @@ std::optional<IfsScheme> fusable_two_levels(const IfsScheme& scheme, const Kerne
   return two;
 }
 
-IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, Precision precision,
-                 const PlanLimits& limits, bool indexed, const IfsScheme* two_levels, bool unroll) {
+PlanOutcome<IfsPlan> try_plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels,
+                                  Precision precision, const PlanLimits& limits, bool indexed,
+                                  const IfsScheme* two_levels, bool unroll) {
   IfsPlan plan;
   plan.dim = batch.dim;
   plan.tuple_size = scheme.tuple_size;
@@ -53,7 +54,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
   {
     double total = 0, n = static_cast<double>(batch.piece_count());
     for (int level = 0; level <= levels; ++level, n *= static_cast<double>(m)) total += n;
-    check_total_estimate(total * static_cast<double>(piece_bytes), limits);
+    if (auto refusal = total_estimate_refusal(total * static_cast<double>(piece_bytes), limits))
+      return *refusal;
   }
   {
     const int r_dim = plan.tuple_size * plan.dim;
@@ -104,8 +106,8 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
     if (plan.two_levels && level >= 2 && (levels - level) % 2 == 0) lp.from = level - 2;
     if (level > 0) {
       if (pieces > std::numeric_limits<std::uint64_t>::max() / (m * piece_bytes * 4))
-        throw CapacityError("level " + std::to_string(level) + " would hold more than 2^64 bytes",
-                            std::numeric_limits<std::uint64_t>::max());
+        return PlanRefusal{"level " + std::to_string(level) + " would hold more than 2^64 bytes",
+                           std::numeric_limits<std::uint64_t>::max()};
       pieces *= m;
     }
     lp.pieces = pieces;
@@ -136,14 +138,16 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
                           : lp.group_scalars;
     lp.device_scalars = writers / group * lp.group_stride;
     if (lp.stored) {
-      check_level_capacity(level, lp.device_scalars / static_cast<std::uint64_t>(plan.dim),
-                           plan.dim, plan.scalar_bytes, limits);
+      if (auto refusal = level_capacity_refusal(
+              level, lp.device_scalars / static_cast<std::uint64_t>(plan.dim), plan.dim,
+              plan.scalar_bytes, limits))
+        return *refusal;
       bytes += round_up(lp.device_scalars * plan.scalar_bytes, 256);
     }
     plan.levels.push_back(lp);
   }
   plan.device_bytes = bytes;
-  check_total(bytes, limits);
+  if (auto refusal = total_refusal(bytes, limits)) return *refusal;
 
   // Invocations: one per group of parents (unrolled), or one per row of a parent (generic).
   const std::uint64_t per_dispatch =
@@ -158,7 +162,7 @@ IfsPlan plan_ifs(const IfsScheme& scheme, const PieceBatch& batch, int levels, P
         points_per_binding(limits, lp.group_stride * plan.scalar_bytes) * group;
     const std::uint64_t cap = std::min(per_binding, per_dispatch) / group * group;
     if (cap < 1)
-      throw CapacityError("the device limits leave no room for one dispatch of this IFS", 0);
+      return PlanRefusal{"the device limits leave no room for one dispatch of this IFS", 0};
     const std::uint64_t parents = plan.group > 0 ? round_up(in.pieces, group) : in.pieces;
     for (std::uint64_t first = 0; first < parents; first += cap)
       lp.dispatches.push_back({first, std::min(cap, parents - first)});

@@ -1,6 +1,7 @@
 #include "stream_plan.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 #include "subdiv/error.hpp"
@@ -34,14 +35,15 @@ int levels_below_split(int levels, std::uint64_t growth, std::uint64_t max_expan
 }
 
 // Refuses a job whose output or number of chunks is beyond what a plan can list.
-void check_stream_size(double outputs, std::uint64_t chunk) {
+std::optional<PlanRefusal> stream_size_refusal(double outputs, std::uint64_t chunk) {
   if (outputs > kMaxStreamPoints)
-    throw CapacityError(
+    return PlanRefusal{
         "the output would have " + std::to_string(outputs) + " points; subdiv streams at most 2^44",
-        ~std::uint64_t{0});
+        ~std::uint64_t{0}};
   if (outputs / static_cast<double>(chunk) > kMaxChunks)
-    throw CapacityError("chunks of " + std::to_string(chunk) + " points would be over 2^24 of them",
-                        static_cast<std::uint64_t>(outputs));
+    return PlanRefusal{"chunks of " + std::to_string(chunk) + " points would be over 2^24 of them",
+                       static_cast<std::uint64_t>(outputs)};
+  return std::nullopt;
 }
 
 // Windows of one curve, each keeping at most `span` outputs: the outputs [i0, i1) of a curve of
@@ -74,12 +76,13 @@ CurvePart window_part(std::uint64_t curve, std::uint64_t n, bool closed, int sup
 
 }  // namespace
 
-CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
-                                  const std::vector<std::uint8_t>& closed, int support, int levels,
-                                  std::uint64_t chunk_points, int step_levels) {
+PlanOutcome<CurveStreamPlan> try_plan_curve_stream(const std::vector<std::uint64_t>& sizes,
+                                                   const std::vector<std::uint8_t>& closed,
+                                                   int support, int levels,
+                                                   std::uint64_t chunk_points, int step_levels) {
   if (chunk_points < 64)
-    throw CapacityError("a chunk must hold at least 64 points, got " + std::to_string(chunk_points),
-                        64);
+    return PlanRefusal{"a chunk must hold at least 64 points, got " + std::to_string(chunk_points),
+                       64};
   CurveStreamPlan plan;
   // Only curves too long for one chunk are cut into windows; then one point's outputs stay
   // within 1/32 of a chunk, so that a window's halo wastes little.
@@ -104,7 +107,7 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
   double outputs_total = 0;
   for (std::size_t c = 0; c < sizes.size(); ++c)
     outputs_total += static_cast<double>(refined_size(sizes[c], closed[c] != 0, support, levels));
-  check_stream_size(outputs_total, chunk_points);
+  if (auto refusal = stream_size_refusal(outputs_total, chunk_points)) return *refusal;
   plan.offsets.push_back(0);
   for (std::size_t c = 0; c < sizes.size(); ++c) {
     const bool is_closed = closed[c] != 0;
@@ -156,9 +159,9 @@ CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
   return plan;
 }
 
-PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
-                                  std::uint64_t chunk_pieces) {
-  if (chunk_pieces < 1) throw CapacityError("a chunk must hold at least one piece", 1);
+PlanOutcome<PieceStreamPlan> try_plan_piece_stream(std::uint64_t roots, int maps, int levels,
+                                                   std::uint64_t chunk_pieces) {
+  if (chunk_pieces < 1) return PlanRefusal{"a chunk must hold at least one piece", 1};
   const auto m = static_cast<std::uint64_t>(maps);
   PieceStreamPlan plan;
   // The smallest split level whose subtrees fit a chunk: m^(levels - e) <= chunk_pieces.
@@ -174,13 +177,14 @@ PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
   plan.split_pieces = roots;
   for (int l = 0; l < plan.split_level; ++l) {
     if (plan.split_pieces > kSaturated / m)
-      throw CapacityError("the job has more than 2^62 pieces", kSaturated);
+      return PlanRefusal{"the job has more than 2^62 pieces", kSaturated};
     plan.split_pieces *= m;
   }
   if (plan.split_pieces > kSaturated / subtree)
-    throw CapacityError("the job has more than 2^62 pieces", kSaturated);
+    return PlanRefusal{"the job has more than 2^62 pieces", kSaturated};
   plan.pieces = plan.split_pieces * subtree;
-  check_stream_size(static_cast<double>(plan.pieces), chunk_pieces);
+  if (auto refusal = stream_size_refusal(static_cast<double>(plan.pieces), chunk_pieces))
+    return *refusal;
   const std::uint64_t per_chunk = std::max<std::uint64_t>(1, chunk_pieces / subtree);
   for (std::uint64_t first = 0; first < plan.split_pieces; first += per_chunk)
     plan.chunks.push_back({first, std::min(per_chunk, plan.split_pieces - first)});

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "refusal.hpp"
 #include "subdiv/scheme.hpp"
 
 namespace subdiv {
@@ -50,12 +51,20 @@ struct CurveStreamPlan {
 // `closed` flags, a mask of `support` K, refined `levels` times; when split, a multiple of
 // min(step_levels, levels) levels lie below the split level, so that chunks fuse the same groups of
 // levels as the whole job (MaskPlan::steps groups them from the last; `step_levels` is its G).
-// Throws InputError when an open curve is too short to refine and CapacityError when
-// `chunk_points` is too small to hold the outputs of one point of the deepest split level there
-// can be.
-CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
-                                  const std::vector<std::uint8_t>& closed, int support, int levels,
-                                  std::uint64_t chunk_points, int step_levels = 1);
+// Throws InputError when an open curve is too short to refine; refused when `chunk_points` is
+// too small to hold the outputs of one point of the deepest split level there can be, or the
+// stream would be too large to list (plan_curve_stream: CapacityError).
+PlanOutcome<CurveStreamPlan> try_plan_curve_stream(const std::vector<std::uint64_t>& sizes,
+                                                   const std::vector<std::uint8_t>& closed,
+                                                   int support, int levels,
+                                                   std::uint64_t chunk_points, int step_levels = 1);
+inline CurveStreamPlan plan_curve_stream(const std::vector<std::uint64_t>& sizes,
+                                         const std::vector<std::uint8_t>& closed, int support,
+                                         int levels, std::uint64_t chunk_points,
+                                         int step_levels = 1) {
+  return plan_or_throw(
+      try_plan_curve_stream(sizes, closed, support, levels, chunk_points, step_levels));
+}
 
 struct PieceChunk {
   std::uint64_t first = 0;  // the first piece of the split level
@@ -77,7 +86,11 @@ inline constexpr std::uint64_t kSaturated = kMaxRefinedSize;
 // Plans chunks of at most `chunk_pieces` output pieces for `roots` pieces under `maps` maps
 // refined `levels` times. When split, an even number of levels lies below the split level, so
 // that a chunk's fused pairs of levels are the whole job's.
-PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
-                                  std::uint64_t chunk_pieces);
+PlanOutcome<PieceStreamPlan> try_plan_piece_stream(std::uint64_t roots, int maps, int levels,
+                                                   std::uint64_t chunk_pieces);
+inline PieceStreamPlan plan_piece_stream(std::uint64_t roots, int maps, int levels,
+                                         std::uint64_t chunk_pieces) {
+  return plan_or_throw(try_plan_piece_stream(roots, maps, levels, chunk_pieces));
+}
 
 }  // namespace subdiv

@@ -20,22 +20,16 @@ constexpr std::uint64_t kDouble = sizeof(double);
 // Where output estimates saturate for planning: far beyond any job, and room to add to.
 constexpr std::uint64_t kMaxEstimate = 4'000'000'000'000'000'000;
 
-// Why a plan does not fit: the message a CapacityError carries, and the bytes it names.
-struct Refusal {
-  std::string why;
-  std::uint64_t needed = 0;
-};
-
 // A stream plan that fits, or why it does not.
 template <typename F>
 struct Attempt {
   std::optional<PlannedStream<F>> planned;
-  Refusal refusal;
+  PlanRefusal refusal;
 };
 
 // The bytes left once `used` is held, or the refusal naming `what` when even that is too much.
 std::optional<std::uint64_t> remaining(const StreamMemory& memory, std::uint64_t used,
-                                       const char* what, Refusal& refusal) {
+                                       const char* what, PlanRefusal& refusal) {
   if (used <= memory.budget()) return memory.budget() - used;
   refusal = {std::string(what) + " needs " + format_bytes(used) + " with the input", used};
   return std::nullopt;
@@ -85,7 +79,8 @@ void keep_plans(PlannedStream<F>& planned,
 // where they fit.
 template <typename F>
 bool measure_stream(PlannedStream<F>& planned, const typename F::Batch& input, int levels,
-                    const StreamMemory& memory, const ChunkRunner<F>& runner, Refusal& refusal) {
+                    const StreamMemory& memory, const ChunkRunner<F>& runner,
+                    PlanRefusal& refusal) {
   using PlanPtr = std::shared_ptr<const typename F::Plan>;
   const typename F::StreamPlan& plan = planned.plan;
   const std::uint64_t held = memory.held + F::input_bytes(input);
@@ -143,12 +138,14 @@ Attempt<F> attempt(const typename F::Scheme& scheme, const typename F::Batch& in
                    const StreamMemory& memory, const ChunkRunner<F>& runner, std::uint64_t units) {
   Attempt<F> result;
   PlannedStream<F> planned;
-  try {  // the cut refuses chunks too small for one output of the deepest split level
-    planned.plan = F::cut(scheme, input, levels, units, runner.step_levels);
-  } catch (const CapacityError& e) {
-    result.refusal = {e.what(), e.needed_bytes()};
+  // The cut refuses chunks too small for one output of the deepest split level.
+  PlanOutcome<typename F::StreamPlan> cut =
+      F::cut(scheme, input, levels, units, runner.step_levels);
+  if (const auto* refusal = std::get_if<PlanRefusal>(&cut)) {
+    result.refusal = *refusal;
     return result;
   }
+  planned.plan = std::get<typename F::StreamPlan>(std::move(cut));
   if (measure_stream<F>(planned, input, levels, memory, runner, result.refusal))
     result.planned = std::move(planned);
   return result;
@@ -185,8 +182,8 @@ int most_levels(int levels, Fits fits) {
 // Refuses a job that fewer levels would make fit, naming the levels as the cause: more outputs
 // (`outputs`, in the family's `unit`) than a plan counts, else too much memory. When not even
 // 0 levels fit, it is not the levels' doing: the refusal as it came.
-[[noreturn]] void refuse(const Refusal& e, int levels, int most, double outputs, const char* unit,
-                         const StreamMemory& memory) {
+[[noreturn]] void refuse(const PlanRefusal& e, int levels, int most, double outputs,
+                         const char* unit, const StreamMemory& memory) {
   const std::string within =
       memory.limited ? "in " + format_bytes(memory.limit) : std::string("in memory");
   if (most < 0)

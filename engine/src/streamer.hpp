@@ -38,7 +38,7 @@ struct StreamMemory {
 // What a backend would hold for a batch: the device bytes of its plan, or why it cannot hold it.
 struct Measured {
   std::uint64_t bytes = 0;
-  std::optional<std::string> refusal;  // the plan's CapacityError message
+  std::optional<std::string> refusal;  // the plan's refusal (PlanRefusal::why)
   std::uint64_t needed = 0;            // the bytes that message names
   bool fits() const { return !refusal; }
 };

@@ -37,8 +37,8 @@ template <typename F>
 ChunkRunner<F> counting_runner(const typename F::Scheme& scheme, Counts& counts) {
   ChunkRunner<F> runner;
   const auto plan = [&scheme](const typename F::Batch& batch, int levels) {
-    return std::make_shared<const typename F::Plan>(F::plan(
-        scheme, batch, levels, Precision::F64, PlanLimits::unlimited(), KernelChoice{}, {}));
+    return std::make_shared<const typename F::Plan>(plan_or_throw(F::plan(
+        scheme, batch, levels, Precision::F64, PlanLimits::unlimited(), KernelChoice{}, {})));
   };
   runner.measure = [&counts, plan](const typename F::Batch& batch, int levels, std::uint64_t) {
     ++counts.measured;

@@ -110,12 +110,14 @@ double Curves::outputs(const Scheme& scheme, const Batch& batch, int levels) {
 
 std::uint64_t Curves::input_bytes(const Batch& batch) { return batch_bytes(batch); }
 
-Curves::Plan Curves::plan(const Scheme& scheme, const Batch& batch, int levels, Precision precision,
-                          const PlanLimits& limits, const KernelChoice& choice,
-                          const KernelPolicy& policy) {
-  MaskPlan plan = plan_mask(scheme, batch, levels, precision, limits, choice.fuse, policy);
-  if (choice.unroll) plan.unrolled = *choice.unroll;
-  return plan;
+PlanOutcome<MaskPlan> Curves::plan(const Scheme& scheme, const Batch& batch, int levels,
+                                   Precision precision, const PlanLimits& limits,
+                                   const KernelChoice& choice, const KernelPolicy& policy) {
+  PlanOutcome<MaskPlan> outcome =
+      try_plan_mask(scheme, batch, levels, precision, limits, choice.fuse, policy);
+  if (auto* plan = std::get_if<MaskPlan>(&outcome); plan && choice.unroll)
+    plan->unrolled = *choice.unroll;
+  return outcome;
 }
 
 JobSummary::Level Curves::summary_level(const Plan& plan, std::size_t l) {
@@ -132,12 +134,12 @@ JobSummary::Level Curves::stream_level(const Scheme& scheme, const Batch& batch,
   return {points, 0, points * static_cast<std::uint64_t>(batch.dim) * scalar_bytes, 0, 1};
 }
 
-Curves::StreamPlan Curves::cut(const Scheme& scheme, const Batch& batch, int levels,
-                               std::uint64_t chunk_points, int step_levels) {
+PlanOutcome<CurveStreamPlan> Curves::cut(const Scheme& scheme, const Batch& batch, int levels,
+                                         std::uint64_t chunk_points, int step_levels) {
   std::vector<std::uint64_t> sizes(batch.curve_count());
   for (std::size_t c = 0; c < sizes.size(); ++c) sizes[c] = batch.curve_size(c);
-  return plan_curve_stream(sizes, batch.closed, scheme.support(), levels, chunk_points,
-                           step_levels);
+  return try_plan_curve_stream(sizes, batch.closed, scheme.support(), levels, chunk_points,
+                               step_levels);
 }
 
 Curves::Batch Curves::split_shape(const StreamPlan& plan, const Batch& input) {

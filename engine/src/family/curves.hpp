@@ -45,9 +45,10 @@ struct Curves {
   }
   static std::uint64_t chunk_cap(std::uint64_t max_points, const Batch&) { return max_points; }
 
-  static Plan plan(const Scheme& scheme, const Batch& batch, int levels, Precision precision,
-                   const PlanLimits& limits, const KernelChoice& choice,
-                   const KernelPolicy& policy);
+  // The device plan, or why it does not fit the limits.
+  static PlanOutcome<Plan> plan(const Scheme& scheme, const Batch& batch, int levels,
+                                Precision precision, const PlanLimits& limits,
+                                const KernelChoice& choice, const KernelPolicy& policy);
   static std::uint64_t device_bytes(const Plan& plan) { return plan.device_bytes; }
   // What a plan takes on the host: its per-curve and per-dispatch tables.
   static std::uint64_t plan_host_bytes(const Plan& plan);
@@ -74,8 +75,8 @@ struct Curves {
   // Which jobs may stream: every job but one that returns every level.
   static bool streamable(const RefineOptions& options) { return !options.all_levels; }
   // Streaming (stream_plan.hpp): chunks of at most `chunk_points` outputs.
-  static StreamPlan cut(const Scheme& scheme, const Batch& batch, int levels,
-                        std::uint64_t chunk_points, int step_levels);
+  static PlanOutcome<StreamPlan> cut(const Scheme& scheme, const Batch& batch, int levels,
+                                     std::uint64_t chunk_points, int step_levels);
   static int split_level(const StreamPlan& plan) { return plan.split_level; }
   static std::size_t chunk_count(const StreamPlan& plan) { return plan.chunks.size(); }
   // The split level's sizes and flags, no coordinates (what chunks are measured from), and the

@@ -66,15 +66,15 @@ std::uint64_t Pieces::chunk_cap(std::uint64_t max_points, const Batch& batch) {
   return std::max<std::uint64_t>(1, max_points / static_cast<std::uint64_t>(batch.tuple_size));
 }
 
-Pieces::Plan Pieces::plan(const Scheme& scheme, const Batch& batch, int levels, Precision precision,
-                          const PlanLimits& limits, const KernelChoice& choice,
-                          const KernelPolicy& policy) {
+PlanOutcome<IfsPlan> Pieces::plan(const Scheme& scheme, const Batch& batch, int levels,
+                                  Precision precision, const PlanLimits& limits,
+                                  const KernelChoice& choice, const KernelPolicy& policy) {
   // Pairs of levels fuse where the two-level scheme fits the unrolled kernel (never when every
   // level is returned: each must exist).
   std::optional<IfsScheme> two;
   if (choice.fuse && !choice.all_levels && levels >= 2) two = fusable_two_levels(scheme, policy);
-  return plan_ifs(scheme, batch, levels, precision, limits, choice.indexed, two ? &*two : nullptr,
-                  choice.unroll.value_or(true));
+  return try_plan_ifs(scheme, batch, levels, precision, limits, choice.indexed,
+                      two ? &*two : nullptr, choice.unroll.value_or(true));
 }
 
 JobSummary::Level Pieces::summary_level(const Plan& plan, std::size_t l) {
@@ -92,9 +92,9 @@ JobSummary::Level Pieces::stream_level(const Scheme& scheme, const Batch& batch,
           1};
 }
 
-Pieces::StreamPlan Pieces::cut(const Scheme& scheme, const Batch& batch, int levels,
-                               std::uint64_t chunk_pieces, int) {
-  return plan_piece_stream(batch.piece_count(), scheme.map_count(), levels, chunk_pieces);
+PlanOutcome<PieceStreamPlan> Pieces::cut(const Scheme& scheme, const Batch& batch, int levels,
+                                         std::uint64_t chunk_pieces, int) {
+  return try_plan_piece_stream(batch.piece_count(), scheme.map_count(), levels, chunk_pieces);
 }
 
 Pieces::Batch Pieces::split_shape(const StreamPlan&, const Batch& input) {

@@ -43,9 +43,10 @@ struct Pieces {
   // A cap on points as a cap on pieces (r points each).
   static std::uint64_t chunk_cap(std::uint64_t max_points, const Batch& batch);
 
-  static Plan plan(const Scheme& scheme, const Batch& batch, int levels, Precision precision,
-                   const PlanLimits& limits, const KernelChoice& choice,
-                   const KernelPolicy& policy);
+  // The device plan, or why it does not fit the limits.
+  static PlanOutcome<Plan> plan(const Scheme& scheme, const Batch& batch, int levels,
+                                Precision precision, const PlanLimits& limits,
+                                const KernelChoice& choice, const KernelPolicy& policy);
   static std::uint64_t device_bytes(const Plan& plan) { return plan.device_bytes; }
   // What a plan takes on the host: its per-level tables.
   static std::uint64_t plan_host_bytes(const Plan& plan);
@@ -76,8 +77,8 @@ struct Pieces {
     return !options.all_levels && !options.indexed;
   }
   // Streaming (stream_plan.hpp): chunks of at most `chunk_pieces` output pieces.
-  static StreamPlan cut(const Scheme& scheme, const Batch& batch, int levels,
-                        std::uint64_t chunk_pieces, int step_levels);
+  static PlanOutcome<StreamPlan> cut(const Scheme& scheme, const Batch& batch, int levels,
+                                     std::uint64_t chunk_pieces, int step_levels);
   static int split_level(const StreamPlan& plan) { return plan.split_level; }
   static std::size_t chunk_count(const StreamPlan& plan) { return plan.chunks.size(); }
   // The split level's shape, no coordinates, and the bytes it is held in from its run to the
