@@ -19,9 +19,10 @@
 //   sizes     outputs(scheme, batch, levels): units of the last level, in floating point
 //             result_bytes(scheme, batch, levels): the last level in doubles
 //             input_bytes(batch), unit_scalars(batch), smallest_chunk, chunk_cap(points, batch)
-//   plan      plan(scheme, batch, levels, precision, limits, choice, policy) -> Plan
-//             device_bytes(plan), summary_levels(plan, ...)
-//   stream    cut(scheme, batch, levels, chunk_units, step_levels) -> StreamPlan
+//   plan      plan(scheme, batch, levels, precision, limits, choice, policy) -> the Plan, or a
+//             PlanRefusal (refusal.hpp); device_bytes(plan), plan_host_bytes(plan),
+//             summary_level(plan, l)
+//   stream    cut(scheme, batch, levels, chunk_units, step_levels) -> StreamPlan or refusal
 //             split_shape, split_bytes, chunk_shape (sizes, for measuring), chunk_host_bytes,
 //             same_cost (chunks measured once per distinct shape), chunk_input (with the data),
 //             chunk_points, layout, deliver
