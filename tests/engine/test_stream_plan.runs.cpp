@@ -64,6 +64,34 @@ ChunkRunner<F> counting_runner(const typename F::Scheme& scheme, Counts& counts)
   return runner;
 }
 
+// A job planned and streamed through `runner` in chunks of at most `chunk_points` outputs, with
+// memory to spare: how it was cut, what was planned before it ran, and what it delivered.
+struct Streamed {
+  std::size_t chunks = 0;
+  int split_level = 0;
+  int measured = 0;  // plans made before the run
+  StreamReport report;
+  std::vector<double> coords;
+};
+
+template <typename F>
+Streamed stream_through(const ChunkRunner<F>& runner, const Counts& counts,
+                        const typename F::Scheme& scheme, const typename F::Batch& batch,
+                        int levels, std::uint64_t chunk_points) {
+  StreamMemory memory;
+  memory.limit = std::uint64_t{1} << 40;
+  memory.max_chunk_points = chunk_points;
+  PlannedStream<F> planned = plan_stream<F>(scheme, batch, levels, memory, runner);
+  Streamed s;
+  s.chunks = planned.plan.chunks.size();
+  s.split_level = planned.plan.split_level;
+  s.measured = counts.measured;
+  Collect sink;
+  s.report = run_stream<F>(std::move(planned), batch, levels, runner, sink);
+  s.coords = sink.coords();
+  return s;
+}
+
 TEST(Streamer, EachChunkOfCurvesIsPlannedOnceAndRunsThatPlan) {
   const std::uint64_t seed = fresh_seed();
   SCOPED_TRACE(seed_note(seed));
@@ -74,23 +102,16 @@ TEST(Streamer, EachChunkOfCurvesIsPlannedOnceAndRunsThatPlan) {
   const MaskScheme scheme = MaskScheme::bspline(3);
   const int levels = 4;
 
-  StreamMemory memory;
-  memory.limit = std::uint64_t{1} << 40;
-  memory.max_chunk_points = 3000;  // many chunks: runs of whole curves and windows
   Counts counts;
   const ChunkRunner<Curves> runner = counting_runner<Curves>(scheme, counts);
-  PlannedStream<Curves> planned = plan_stream<Curves>(scheme, batch, levels, memory, runner);
-  const std::size_t chunks = planned.plan.chunks.size();
-  const int split = planned.plan.split_level;
-  ASSERT_GT(chunks, 5u);
-  EXPECT_EQ(counts.measured, static_cast<int>(chunks) + (split > 0 ? 1 : 0));
-
-  Collect sink;
-  const StreamReport report = run_stream<Curves>(std::move(planned), batch, levels, runner, sink);
-  EXPECT_EQ(report.chunks, chunks);
+  // Many chunks: runs of whole curves and windows.
+  const Streamed s = stream_through<Curves>(runner, counts, scheme, batch, levels, 3000);
+  ASSERT_GT(s.chunks, 5u);
+  EXPECT_EQ(s.measured, static_cast<int>(s.chunks) + (s.split_level > 0 ? 1 : 0));
+  EXPECT_EQ(s.report.chunks, s.chunks);
   EXPECT_EQ(counts.runs, counts.measured);  // one run per plan made
   EXPECT_EQ(counts.planned_again, 0);
-  EXPECT_EQ(sink.coords(), Curves::reference(scheme, batch, levels, false).back().coords);
+  EXPECT_EQ(s.coords, Curves::reference(scheme, batch, levels, false).back().coords);
 }
 
 TEST(Streamer, AlikeSubtreesShareOnePlan) {
@@ -101,23 +122,17 @@ TEST(Streamer, AlikeSubtreesShareOnePlan) {
   const IfsScheme scheme = IfsScheme::sierpinski();
   const int levels = 6;
 
-  StreamMemory memory;
-  memory.limit = std::uint64_t{1} << 40;
-  memory.max_chunk_points = 3 * 81;  // subtrees of 3^4 pieces below a split level
   Counts counts;
   const ChunkRunner<Pieces> runner = counting_runner<Pieces>(scheme, counts);
-  PlannedStream<Pieces> planned = plan_stream<Pieces>(scheme, batch, levels, memory, runner);
-  const std::size_t chunks = planned.plan.chunks.size();
-  ASSERT_GT(chunks, 3u);
-  ASSERT_GT(planned.plan.split_level, 0);
+  // Subtrees of 3^4 pieces below a split level.
+  const Streamed s = stream_through<Pieces>(runner, counts, scheme, batch, levels, 3 * 81);
+  ASSERT_GT(s.chunks, 3u);
+  ASSERT_GT(s.split_level, 0);
   // The split level's plan, and one per distinct chunk size (the last chunk may hold fewer).
-  EXPECT_LE(counts.measured, 3);
-
-  Collect sink;
-  run_stream<Pieces>(std::move(planned), batch, levels, runner, sink);
-  EXPECT_EQ(counts.runs, static_cast<int>(chunks) + 1);
+  EXPECT_LE(s.measured, 3);
+  EXPECT_EQ(counts.runs, static_cast<int>(s.chunks) + 1);
   EXPECT_EQ(counts.planned_again, 0);
-  EXPECT_EQ(sink.coords(), Pieces::reference(scheme, batch, levels, false).back().coords);
+  EXPECT_EQ(s.coords, Pieces::reference(scheme, batch, levels, false).back().coords);
 }
 
 TEST(Streamer, PlansTooLargeToKeepArePlannedWhenTheirChunkRuns) {
@@ -128,20 +143,13 @@ TEST(Streamer, PlansTooLargeToKeepArePlannedWhenTheirChunkRuns) {
   const MaskScheme scheme = MaskScheme::four_point();
   const int levels = 3;
 
-  StreamMemory memory;
-  memory.limit = std::uint64_t{1} << 40;
-  memory.max_chunk_points = 1000;
   Counts counts;
   ChunkRunner<Curves> runner = counting_runner<Curves>(scheme, counts);
   runner.plan_bytes = [](const MaskPlan&) { return kKeptPlanBytes + 1; };  // none is kept
-  PlannedStream<Curves> planned = plan_stream<Curves>(scheme, batch, levels, memory, runner);
-  const std::size_t chunks = planned.plan.chunks.size();
-  ASSERT_GT(chunks, 2u);
-
-  Collect sink;
-  run_stream<Curves>(std::move(planned), batch, levels, runner, sink);
-  EXPECT_EQ(counts.planned_again, static_cast<int>(chunks));
-  EXPECT_EQ(sink.coords(), Curves::reference(scheme, batch, levels, false).back().coords);
+  const Streamed s = stream_through<Curves>(runner, counts, scheme, batch, levels, 1000);
+  ASSERT_GT(s.chunks, 2u);
+  EXPECT_EQ(counts.planned_again, static_cast<int>(s.chunks));
+  EXPECT_EQ(s.coords, Curves::reference(scheme, batch, levels, false).back().coords);
 }
 
 }  // namespace
