@@ -36,6 +36,18 @@ std::vector<double> ifs_level(const IfsScheme& scheme, std::span<const double> c
 std::vector<double> ifs_rows(const IfsScheme& scheme, std::span<const double> coords, int dim);
 // `levels` IFS levels as an indexed mesh (levels >= 1): levels - 1 levels, then ifs_rows.
 IndexedPieces refine_indexed(const IfsScheme& scheme, const PieceBatch& input, int levels);
+// The clamped knot vector of a degree-k curve of n >= k + 1 points: 0^(k+1), 1, 2, ..., n-k-1,
+// (n-k)^(k+1), on the domain [0, n-k] (scipy's BSpline with these knots).
+std::vector<double> clamped_knots(long long n, int degree);
+// One level of a clamped degree-k B-spline curve: the midpoint of every knot interval inserted
+// (by blossoming), n points become 2n - k defining the same curve, whose knots, times 2, are the
+// clamped vector of 2n - k points; the first and last points are the curve's ends exactly.
+std::vector<double> clamped_level(int degree, std::span<const double> coords, int dim);
+// The point at t of the degree-k B-spline curve with these knots (n + k + 1 of them for n
+// points), by de Boor's algorithm; t at the domain's end takes the last span.
+std::vector<double> evaluate_bspline(std::span<const double> knots, int degree,
+                                     std::span<const double> coords, int dim, double t);
+
 // `levels` mask levels of every curve of the batch (levels = 0 returns the input).
 // With all_levels, returns levels+1 batches (the input first), else only the last.
 std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch& input, int levels,
