@@ -80,13 +80,13 @@ add_test(NAME readme_library COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOU
          -DBINARY_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_library.cmake)
 set_tests_properties(readme_library PROPERTIES RUN_SERIAL TRUE)
 
-# The clamped B-spline reference against scipy's knot insertion (python3-scipy): scipy is the
-# field's reference for splines.
-add_executable(print_clamped_stencils engine/print_clamped_stencils.cpp)
-target_link_libraries(print_clamped_stencils PRIVATE engine subdiv_warnings)
-add_test(NAME clamped_reference_vs_scipy
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/engine/clamped_vs_scipy.py
-                 $<TARGET_FILE:print_clamped_stencils>)
+# The CPU reference's clamped levels and limit stencils against scipy (python3-scipy): scipy is
+# the field's reference for splines.
+add_executable(print_reference_stencils engine/print_reference_stencils.cpp)
+target_link_libraries(print_reference_stencils PRIVATE engine subdiv_warnings)
+add_test(NAME reference_vs_scipy
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/engine/reference_vs_scipy.py
+                 $<TARGET_FILE:print_reference_stencils>)
 
 # Our PLY files read back by meshio (python3-meshio) and assimp (assimp-utils), as users open
 # them: curves, Bezier pieces, tetrahedra and an indexed mesh.

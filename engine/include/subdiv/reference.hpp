@@ -48,6 +48,23 @@ std::vector<double> clamped_level(int degree, std::span<const double> coords, in
 std::vector<double> evaluate_bspline(std::span<const double> knots, int degree,
                                      std::span<const double> coords, int dim, double t);
 
+// The limit stencils of the degree-k uniform B-spline: the weights of points i - reach .. i +
+// reach (reach = floor(k/2)) that give point i's limit on the curve (the curve at the centre of
+// its basis function's support) and the curve's derivative there along the level's parameter
+// (degree 2 and more: C^1).
+struct LimitStencil {
+  int reach = 0;
+  std::vector<double> position, derivative;
+  bool has_derivative = false;
+};
+LimitStencil bspline_limit_stencil(int degree);
+// The limit position, or with `derivative` d(gamma)/dt of the original parameter (the level's
+// derivative times 2^levels), of every point of a curve `levels` levels below its input: every
+// point of a closed curve; an open curve's all but the first and last `reach`, whose stencils
+// run past it.
+std::vector<double> limit_points(const LimitStencil& stencil, std::span<const double> coords,
+                                 int dim, bool closed, int levels, bool derivative = false);
+
 // `levels` mask levels of every curve of the batch (levels = 0 returns the input).
 // With all_levels, returns levels+1 batches (the input first), else only the last.
 std::vector<CurveBatch> refine_curves(const MaskScheme& scheme, const CurveBatch& input, int levels,
