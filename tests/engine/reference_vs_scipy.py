@@ -4,7 +4,9 @@ print_reference_stencils writes, within 1e-13 (a few roundings of weights of at 
   scipy.interpolate.insert gives when the midpoint of every interval of the clamped knot vector
   is inserted;
 - the uniform B-spline's limit stencils (degrees 0 to 7) against its basis function eta^k, and
-  the derivative stencils (degrees 2 to 7) against its derivative, at the centre (k+1)/2 - j.
+  the derivative stencils (degrees 2 to 7) against its derivative, at the centre (k+1)/2 - j;
+- de Boor's evaluation, derivatives 0 to k + 1, on clamped and uniform knots, against
+  BSpline(knots, c, k)(t, nu) (within 1e-11: derivatives scale by up to k!).
 
 Usage: reference_vs_scipy.py PRINT_REFERENCE_STENCILS"""
 import subprocess
@@ -33,10 +35,22 @@ def limit_stencil(k, derivative):
 
 def main():
     lines = subprocess.run([sys.argv[1]], check=True, capture_output=True, text=True).stdout
-    worst, counts = 0.0, {"clamped": 0, "limit": 0, "derivative": 0}
+    worst, counts = 0.0, {"clamped": 0, "limit": 0, "derivative": 0, "eval": 0}
     for line in lines.splitlines():
         fields = line.split()
-        kind, k = fields[0], int(fields[1])
+        kind = fields[0]
+        k = int(fields[2] if kind == "eval" else fields[1])
+        if kind == "eval":
+            n, nu, t, ours = int(fields[3]), int(fields[4]), float(fields[5]), float(fields[6])
+            knots = (np.r_[[0.0] * (k + 1), np.arange(1.0, n - k), [float(n - k)] * (k + 1)]
+                     if fields[1] == "clamped" else np.arange(n + k + 1.0))
+            # fields[1] is the knots' name; the degree is the next field
+            theirs = float(BSpline(knots, np.sin(1.7 * np.arange(n) + 0.3), k)(t, nu=nu))
+            if abs(ours - theirs) > 1e-11 * max(1.0, abs(theirs)):
+                sys.exit(f"eval {fields[1]} degree {k}, derivative {nu} at {t}: {ours} against {theirs}")
+            worst = max(worst, abs(ours - theirs))
+            counts[kind] += 1
+            continue
         if kind == "clamped":
             n, i = int(fields[2]), int(fields[3])
             ours, theirs = np.array([float(f) for f in fields[4:]]), clamped_stencil(k, n, i)
@@ -53,10 +67,11 @@ def main():
         worst = max(worst, diff)
         counts[kind] += 1
     expected = {"clamped": sum(n for k in range(1, 8) for n in range(k + 1, k + 10)),
-                "limit": 8, "derivative": 6}
+                "limit": 8, "derivative": 6,
+                "eval": sum(2 * 13 * (k + 2) for k in range(1, 6))}
     if counts != expected:
-        sys.exit(f"expected {expected} stencils, got {counts}")
-    print(f"{counts} stencils, largest difference from scipy {worst:.3g}")
+        sys.exit(f"expected {expected} checks, got {counts}")
+    print(f"checked {counts}, largest difference from scipy {worst:.3g}")
 
 
 if __name__ == "__main__":

@@ -44,9 +44,11 @@ std::vector<double> clamped_knots(long long n, int degree);
 // clamped vector of 2n - k points; the first and last points are the curve's ends exactly.
 std::vector<double> clamped_level(int degree, std::span<const double> coords, int dim);
 // The point at t of the degree-k B-spline curve with these knots (n + k + 1 of them for n
-// points), by de Boor's algorithm; t at the domain's end takes the last span.
+// points), or its `derivative`-th derivative (0 beyond the degree), by de Boor's algorithm; t
+// at the domain's end takes the last span (scipy's BSpline with the same knots).
 std::vector<double> evaluate_bspline(std::span<const double> knots, int degree,
-                                     std::span<const double> coords, int dim, double t);
+                                     std::span<const double> coords, int dim, double t,
+                                     int derivative = 0);
 
 // The limit stencils of the degree-k uniform B-spline: the weights of points i - reach .. i +
 // reach (reach = floor(k/2)) that give point i's limit on the curve (the curve at the centre of

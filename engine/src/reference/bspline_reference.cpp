@@ -1,9 +1,10 @@
-// The CPU reference for clamped B-spline curves (docs/conventions.md): knot insertion at the
-// midpoint of every knot interval, by blossoming, and de Boor's evaluation to check it. Plain
-// and obviously right; O(N k^2) a level, so that long curves stay affordable.
+// The CPU reference for B-spline curves on any knots (docs/conventions.md): clamped levels, knot
+// insertion at the midpoint of every knot interval by blossoming, and de Boor's evaluation with
+// derivatives. Plain and obviously right; O(N k^2) a level, so that long curves stay affordable.
 #include <algorithm>
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "subdiv/error.hpp"
@@ -93,14 +94,35 @@ std::vector<double> clamped_level(int degree, std::span<const double> coords, in
 }
 
 std::vector<double> evaluate_bspline(std::span<const double> knots, int degree,
-                                     std::span<const double> coords, int dim, double t) {
+                                     std::span<const double> coords, int dim, double t,
+                                     int derivative) {
+  if (dim < 1) throw InputError("dimension " + std::to_string(dim) + " must be >= 1");
   const auto d = static_cast<std::size_t>(dim);
   const std::size_t n = coords.size() / d;
   if (knots.size() != n + static_cast<std::size_t>(degree) + 1)
     throw InputError("evaluate_bspline: " + std::to_string(knots.size()) + " knots for " +
                      std::to_string(n) + " points of degree " + std::to_string(degree));
-  const std::vector<double> args(static_cast<std::size_t>(degree), t);
-  return blossom(knots, degree, coords, dim, span_of(knots, degree, n, t), args);
+  if (derivative < 0)
+    throw InputError("derivative " + std::to_string(derivative) + " must be >= 0");
+  if (derivative > degree) return std::vector<double>(d, 0.0);
+  // The derivative of a degree-k spline is the degree k-1 spline on the knots without their
+  // first and last, with coefficients k (c_{i+1} - c_i) / (t_{i+k+1} - t_{i+1}) (0 where that
+  // interval is empty).
+  std::vector<double> t_now(knots.begin(), knots.end()), c_now(coords.begin(), coords.end());
+  int k = degree;
+  for (int r = 0; r < derivative; ++r, --k) {
+    const std::size_t m = c_now.size() / d;
+    std::vector<double> c_next((m - 1) * d);
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      const double span = t_now[i + static_cast<std::size_t>(k) + 1] - t_now[i + 1];
+      for (std::size_t c = 0; c < d; ++c)
+        c_next[i * d + c] = span > 0 ? k * (c_now[(i + 1) * d + c] - c_now[i * d + c]) / span : 0.0;
+    }
+    c_now = std::move(c_next);
+    t_now = std::vector<double>(t_now.begin() + 1, t_now.end() - 1);
+  }
+  const std::vector<double> args(static_cast<std::size_t>(k), t);
+  return blossom(t_now, k, c_now, dim, span_of(t_now, k, c_now.size() / d, t), args);
 }
 
 }  // namespace subdiv::reference
