@@ -37,9 +37,8 @@ void check_stream(const RefineOptions& options) {
 // alone, which reports a PlanRefusal in place of itself.
 template <typename F>
 Measured measured(const PlanOutcome<typename F::Plan>& outcome) {
-  if (const auto* refusal = std::get_if<PlanRefusal>(&outcome))
-    return {0, refusal->why, refusal->needed};
-  return {F::device_bytes(std::get<typename F::Plan>(outcome)), std::nullopt, 0};
+  if (const auto* refusal = std::get_if<PlanRefusal>(&outcome)) return {0, *refusal};
+  return {F::device_bytes(std::get<typename F::Plan>(outcome)), std::nullopt};
 }
 
 // The plan, shared with the run that carries it out (CapacityError when it does not fit).
@@ -229,7 +228,7 @@ typename F::Result FamilyJobs<F>::refine(const Scheme& scheme, const Batch& batc
                                                    batch.dim * static_cast<double>(sizeof(double)),
                                                ~std::uint64_t{0} >> 2);
     if (!backend_.on_device() || options.all_levels || bytes > host_memory(options))
-      throw CapacityError(*whole.refusal, whole.needed);
+      throw CapacityError(whole.refusal->why, whole.refusal->needed);
     Collector<F> collector(batch);
     stream(scheme, batch, options, collector, bytes);
     result.levels.push_back(std::move(collector.batch));

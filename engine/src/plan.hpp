@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "kernel_params.h"
@@ -17,7 +16,6 @@
 #include "settings.hpp"
 #include "subdiv/bytes.hpp"
 #include "subdiv/device.hpp"
-#include "subdiv/error.hpp"
 #include "subdiv/geometry.hpp"
 #include "subdiv/scheme.hpp"
 #include "subdiv/types.hpp"

@@ -90,7 +90,7 @@ bool measure_stream(PlannedStream<F>& planned, const typename F::Batch& input, i
   PlanPtr measured;  // the plan of the last measure
   const auto measure = [&](const typename F::Batch& batch, int l, std::uint64_t may_hold) {
     MeasuredPlan<F> m = runner.measure(batch, l, may_hold);
-    if (!m.measured.fits()) refusal = {*m.measured.refusal, m.measured.needed};
+    if (!m.measured.fits()) refusal = *m.measured.refusal;
     measured = std::move(m.plan);
     return m.measured.fits() ? std::optional<std::uint64_t>(m.measured.bytes) : std::nullopt;
   };

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "refusal.hpp"
 #include "subdiv/stream.hpp"
 #include "subdiv/types.hpp"
 
@@ -38,8 +39,7 @@ struct StreamMemory {
 // What a backend would hold for a batch: the device bytes of its plan, or why it cannot hold it.
 struct Measured {
   std::uint64_t bytes = 0;
-  std::optional<std::string> refusal;  // the plan's refusal (PlanRefusal::why)
-  std::uint64_t needed = 0;            // the bytes that message names
+  std::optional<PlanRefusal> refusal;
   bool fits() const { return !refusal; }
 };
 

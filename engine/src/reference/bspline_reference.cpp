@@ -70,13 +70,11 @@ std::vector<double> clamped_level(int degree, std::span<const double> coords, in
   const auto n = static_cast<long long>(coords.size() / d);
   check_clamped(n, degree);
   const std::vector<double> knots = clamped_knots(n, degree);
-  // The refined knots: every interval's midpoint inserted, on the same parameter (halved
-  // integers); twice them is the clamped vector of 2n - k points.
-  std::vector<double> refined;
-  for (int i = 0; i <= degree; ++i) refined.push_back(0.0);
-  for (long long i = 1; i < 2 * (n - degree); ++i) refined.push_back(0.5 * static_cast<double>(i));
-  for (int i = 0; i <= degree; ++i) refined.push_back(static_cast<double>(n - degree));
+  // The refined knots: every interval's midpoint inserted, on the same parameter: the clamped
+  // vector of 2n - k points, halved (exactly: halves of integers).
   const long long out = 2 * n - degree;
+  std::vector<double> refined = clamped_knots(out, degree);
+  for (double& t : refined) t *= 0.5;
   // New control point j is the blossom at its k interior knots tau_{j+1} .. tau_{j+k}, of the
   // polynomial piece on a nonempty interval of its support [tau_j, tau_{j+k+1}]: the first one,
   // which lies within one span of the old knots.
